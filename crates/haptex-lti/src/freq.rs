@@ -1,0 +1,390 @@
+//! Frequency response, Bode data, stability margins and bandwidth.
+//!
+//! **Phase** is continuous: along an increasing frequency grid every step of the principal
+//! angle is wrapped into (−180°, 180°], and a step larger than 45° is resolved by bisecting
+//! the interval, so lightly damped resonances do not fool the unwrapping. The whole curve
+//! is then shifted by a multiple of 360° so that its first point is a principal value (as
+//! `numpy.unwrap` does).
+//!
+//! **Margins** (as python-control's `stability_margins`): every crossing of the
+//! continuous phase through an odd multiple of −180° gives a gain margin
+//! `GM = 1/|L(jω_pc)|`; every crossing of `|L(jω)| = 1` gives a phase margin
+//! `PM = (∠L(jω_gc) mod 360°) − 180°`. All crossings are returned; the reported (worst)
+//! margin is the one closest to instability: the GM with the smallest `|GM_dB|` and the
+//! PM with the smallest `|PM|`.
+//!
+//! **Bandwidth** is the first frequency where `|T(jω)|` falls 3 dB below its reference
+//! level (the DC gain by default, as python-control's `bandwidth`).
+
+use crate::error::{LtiError, Result};
+use crate::tf::{Tf, Zpk};
+use num_complex::Complex64;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Anything with a frequency response `ω ↦ G(jω)` (or `G(e^{jωT})`).
+pub trait Response {
+    /// Complex response at `w` rad/s.
+    fn response(&self, w: f64) -> Complex64;
+    /// Sample time (`None`: continuous), which bounds the grid at Nyquist.
+    fn sample_time(&self) -> Option<f64>;
+}
+
+impl Response for Tf {
+    fn response(&self, w: f64) -> Complex64 {
+        self.freq(w)
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.dt()
+    }
+}
+
+impl Response for Zpk {
+    fn response(&self, w: f64) -> Complex64 {
+        self.freq(w)
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.dt
+    }
+}
+
+/// `n` points log-spaced from `a` to `b` inclusive.
+pub fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    if n == 0 {
+        return Vec::new();
+    }
+    if n == 1 {
+        return vec![a];
+    }
+    let (la, lb) = (a.ln(), b.ln());
+    (0..n)
+        .map(|i| (la + (lb - la) * i as f64 / (n - 1) as f64).exp())
+        .collect()
+}
+
+fn wrap_pi(x: f64) -> f64 {
+    let mut y = (x + PI).rem_euclid(2.0 * PI) - PI;
+    if y <= -PI {
+        y += 2.0 * PI;
+    }
+    y
+}
+
+/// Continuous phase at `w1` given the continuous phase `ph0` (rad) at `w0`.
+fn advance<R: Response + ?Sized>(r: &R, w0: f64, ph0: f64, w1: f64, depth: u32) -> f64 {
+    let a1 = r.response(w1).arg();
+    let step = wrap_pi(a1 - ph0);
+    if step.abs() <= PI / 4.0 || depth == 0 {
+        return ph0 + step;
+    }
+    let mid = if w0 > 0.0 { (w0 * w1).sqrt() } else { 0.5 * w1 };
+    let pm = advance(r, w0, ph0, mid, depth - 1);
+    advance(r, mid, pm, w1, depth - 1)
+}
+
+/// Continuous phase (rad) along an increasing grid; the first value is principal.
+pub fn unwrapped_phase<R: Response + ?Sized>(r: &R, w: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(w.len());
+    if w.is_empty() {
+        return out;
+    }
+    let mut ph = r.response(w[0]).arg();
+    out.push(ph);
+    for i in 1..w.len() {
+        ph = advance(r, w[i - 1], ph, w[i], 24);
+        out.push(ph);
+    }
+    out
+}
+
+/// Bode data.
+#[derive(Clone, Debug, Serialize)]
+pub struct Bode {
+    /// Frequencies, rad/s.
+    pub w: Vec<f64>,
+    /// Magnitude, dB.
+    pub mag_db: Vec<f64>,
+    /// Continuous phase, degrees.
+    pub phase_deg: Vec<f64>,
+}
+
+/// Bode magnitude and continuous phase on the grid `w` (increasing, rad/s).
+pub fn bode<R: Response + ?Sized>(r: &R, w: &[f64]) -> Bode {
+    let ph = unwrapped_phase(r, w);
+    Bode {
+        w: w.to_vec(),
+        mag_db: w
+            .iter()
+            .map(|&x| 20.0 * r.response(x).norm().log10())
+            .collect(),
+        phase_deg: ph.iter().map(|p| p.to_degrees()).collect(),
+    }
+}
+
+/// A frequency grid that covers the dynamics of a transfer function: two decades beyond
+/// its smallest and largest non-zero pole/zero magnitudes, 200 points a decade, capped at
+/// Nyquist for discrete systems.
+pub fn default_grid(tf: &Tf) -> Result<Vec<f64>> {
+    let mut mags: Vec<f64> = Vec::new();
+    for r in tf.poles()?.into_iter().chain(tf.zeros()?) {
+        let m = match tf.dt() {
+            None => r.norm(),
+            Some(t) => {
+                if r.norm() == 0.0 {
+                    continue;
+                }
+                (r.ln().norm() / t).abs()
+            }
+        };
+        if m > 0.0 && m.is_finite() {
+            mags.push(m);
+        }
+    }
+    let lo = mags.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = mags.iter().copied().fold(0.0_f64, f64::max);
+    let (lo, hi) = if mags.is_empty() {
+        (1e-2, 1e2)
+    } else {
+        (lo / 100.0, hi * 100.0)
+    };
+    Ok(grid_between(lo, hi, tf.dt()))
+}
+
+/// 200 points a decade from `lo` to `hi`, capped just below Nyquist for discrete systems.
+pub fn grid_between(lo: f64, hi: f64, dt: Option<f64>) -> Vec<f64> {
+    let hi = match dt {
+        Some(t) => hi.min(PI / t * (1.0 - 1e-9)),
+        None => hi,
+    };
+    let lo = lo.min(hi / 10.0);
+    let decades = (hi / lo).log10();
+    let n = ((decades * 200.0).ceil() as usize).max(50) + 1;
+    logspace(lo, hi, n)
+}
+
+/// One crossing of the loop's gain or phase.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Crossing {
+    /// Frequency, rad/s.
+    pub w: f64,
+    /// The margin measured there (dB for a gain margin, degrees for a phase margin).
+    pub margin: f64,
+}
+
+/// Gain and phase margins of an open loop `L`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Margins {
+    /// Worst gain margin in dB (`None` when the phase never crosses −180°: infinite).
+    pub gain_margin_db: Option<f64>,
+    /// Frequency where the worst gain margin is measured (phase crossover), rad/s.
+    pub phase_crossover_rad_s: Option<f64>,
+    /// Worst phase margin in degrees (`None` when |L| never crosses 1).
+    pub phase_margin_deg: Option<f64>,
+    /// Frequency where the worst phase margin is measured (gain crossover), rad/s.
+    pub gain_crossover_rad_s: Option<f64>,
+    /// Every phase crossover with its gain margin (dB).
+    pub phase_crossings: Vec<Crossing>,
+    /// Every gain crossover with its phase margin (degrees).
+    pub gain_crossings: Vec<Crossing>,
+}
+
+/// Margins on the transfer function's own default grid.
+pub fn margins(tf: &Tf) -> Result<Margins> {
+    let grid = default_grid(tf)?;
+    margins_on(tf, &grid)
+}
+
+/// Margins of any response on a given increasing grid (crossings are refined between grid
+/// points by bisection to machine precision).
+pub fn margins_on<R: Response + ?Sized>(r: &R, grid: &[f64]) -> Result<Margins> {
+    if grid.len() < 2 {
+        return Err(LtiError::InvalidParameter {
+            what: "grid length",
+            value: grid.len() as f64,
+            why: "a margin search needs at least two frequencies",
+        });
+    }
+    let ph = unwrapped_phase(r, grid);
+    let mag: Vec<f64> = grid.iter().map(|&w| r.response(w).norm()).collect();
+    let mut phase_crossings = Vec::new();
+    let mut gain_crossings = Vec::new();
+    let band = |p: f64| ((p - PI) / (2.0 * PI)).floor();
+    for i in 0..grid.len() - 1 {
+        let (w0, w1) = (grid[i], grid[i + 1]);
+        // Phase crossing of an odd multiple of π.
+        let (b0, b1) = (band(ph[i]), band(ph[i + 1]));
+        if b0 != b1 {
+            // The line crossed: (2k+1)π with k chosen between the two phases.
+            let line = PI + 2.0 * PI * b0.max(b1);
+            let (mut lo, mut hi) = (w0, w1);
+            let (mut plo, _) = (ph[i], ph[i + 1]);
+            let sign_lo = plo - line;
+            for _ in 0..80 {
+                let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+                let pmid = advance(r, lo, plo, mid, 24);
+                if (pmid - line).signum() == sign_lo.signum() {
+                    lo = mid;
+                    plo = pmid;
+                } else {
+                    hi = mid;
+                }
+                if hi - lo <= 1e-15 * hi {
+                    break;
+                }
+            }
+            let w = 0.5 * (lo + hi);
+            let gm = -20.0 * r.response(w).norm().log10();
+            phase_crossings.push(Crossing { w, margin: gm });
+        }
+        // Gain crossing |L| = 1.
+        let (l0, l1) = (mag[i].ln(), mag[i + 1].ln());
+        if l0.is_finite() && l1.is_finite() && (l0 > 0.0) != (l1 > 0.0) {
+            let (mut lo, mut hi) = (w0, w1);
+            for _ in 0..80 {
+                let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+                let lm = r.response(mid).norm().ln();
+                if (lm > 0.0) == (l0 > 0.0) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+                if hi - lo <= 1e-15 * hi {
+                    break;
+                }
+            }
+            let w = 0.5 * (lo + hi);
+            let deg = r.response(w).arg().to_degrees();
+            let pm = deg.rem_euclid(360.0) - 180.0;
+            gain_crossings.push(Crossing { w, margin: pm });
+        }
+    }
+    let worst = |v: &[Crossing]| {
+        v.iter()
+            .min_by(|a, b| a.margin.abs().total_cmp(&b.margin.abs()))
+            .copied()
+    };
+    let gw = worst(&phase_crossings);
+    let pw = worst(&gain_crossings);
+    Ok(Margins {
+        gain_margin_db: gw.map(|c| c.margin),
+        phase_crossover_rad_s: gw.map(|c| c.w),
+        phase_margin_deg: pw.map(|c| c.margin),
+        gain_crossover_rad_s: pw.map(|c| c.w),
+        phase_crossings,
+        gain_crossings,
+    })
+}
+
+/// First frequency on the grid (refined by bisection) where `|T(jω)|` drops `drop_db`
+/// below `reference`. `None` if it never does on the grid.
+pub fn bandwidth_below<R: Response + ?Sized>(
+    r: &R,
+    reference: f64,
+    drop_db: f64,
+    grid: &[f64],
+) -> Option<f64> {
+    let level = reference.abs() * 10f64.powf(-drop_db.abs() / 20.0);
+    let below = |w: f64| r.response(w).norm() < level;
+    let mut prev = *grid.first()?;
+    if below(prev) {
+        return None;
+    }
+    for &w in &grid[1..] {
+        if below(w) {
+            let (mut lo, mut hi) = (prev, w);
+            for _ in 0..80 {
+                let mid = (lo * hi).sqrt();
+                if below(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+                if hi - lo <= 1e-15 * hi {
+                    break;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+        prev = w;
+    }
+    None
+}
+
+/// Closed-loop −3 dB bandwidth relative to the DC gain (python-control's `bandwidth`).
+/// Errors when the DC gain is zero or infinite, where this definition means nothing.
+pub fn bandwidth(tf: &Tf) -> Result<Option<f64>> {
+    let dc = tf.dc_gain();
+    if !dc.is_finite() || dc == 0.0 {
+        return Err(LtiError::InvalidParameter {
+            what: "DC gain",
+            value: dc,
+            why: "a bandwidth relative to the DC gain needs a finite, non-zero DC gain",
+        });
+    }
+    let grid = default_grid(tf)?;
+    Ok(bandwidth_below(tf, dc, 3.0, &grid))
+}
+
+/// The first frequency (rad/s) at which the continuous phase of `r` has fallen to
+/// `−lag_deg` (a lag of `lag_deg` degrees), searched on `grid` and refined by bisection.
+pub fn frequency_of_lag<R: Response + ?Sized>(r: &R, lag_deg: f64, grid: &[f64]) -> Option<f64> {
+    let target = -lag_deg.to_radians();
+    let ph = unwrapped_phase(r, grid);
+    for i in 0..grid.len().saturating_sub(1) {
+        if ph[i] > target && ph[i + 1] <= target {
+            let (mut lo, mut hi, mut plo) = (grid[i], grid[i + 1], ph[i]);
+            for _ in 0..80 {
+                let mid = (lo * hi).sqrt();
+                let pm = advance(r, lo, plo, mid, 24);
+                if pm > target {
+                    lo = mid;
+                    plo = pm;
+                } else {
+                    hi = mid;
+                }
+                if hi - lo <= 1e-15 * hi {
+                    break;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+    }
+    None
+}
+
+/// The first frequency (rad/s) at which `|r|` has fallen to `−atten_db` dB, searched on
+/// `grid` and refined by bisection.
+pub fn frequency_of_attenuation<R: Response + ?Sized>(
+    r: &R,
+    atten_db: f64,
+    grid: &[f64],
+) -> Option<f64> {
+    bandwidth_below(r, 1.0, atten_db, grid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integrator_chain_margins() {
+        // L = 2/(s (s+1)^2): phase crossover at ω = 1, |L| = 1 there → GM = 0 dB... use K=1:
+        // L = 1/(s(s+1)^2): GM = 20 log10(2) = 6.02 dB at ω = 1.
+        let l = Tf::new(vec![1.0], vec![1.0, 2.0, 1.0, 0.0]).expect("tf");
+        let m = margins(&l).expect("margins");
+        let gm = m.gain_margin_db.expect("gm");
+        assert!((gm - 20.0 * 2f64.log10()).abs() < 1e-9, "{gm}");
+        assert!((m.phase_crossover_rad_s.expect("w") - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn unwrap_handles_light_damping() {
+        // A resonance with ζ = 1e-4 turns the phase by 180° within a tiny band.
+        let wn: f64 = 10.0;
+        let g = Tf::new(vec![wn * wn], vec![1.0, 2.0 * 1e-4 * wn, wn * wn]).expect("tf");
+        let w = logspace(1.0, 100.0, 50);
+        let b = bode(&g, &w);
+        let last = *b.phase_deg.last().expect("phase");
+        assert!((last + 180.0).abs() < 1.0, "{last}");
+    }
+}

@@ -50,6 +50,29 @@ python-control conventions recorded here (v0.10.2)
   gain margin is measured); ``wcp`` = python-control ``wgc`` (gain crossover,
   where the phase margin is measured).
 * For discrete systems only crossings with 0 <= w < pi/dt are considered.
+  For discrete TFs the default method='best' silently switches to an
+  interpolated FRD evaluation when ||num(z)num(1/z)|| < 1e-4
+  ||den(z)den(1/z)||; method='poly' keeps every root whose modulus is
+  within eps^(1/N) of 1 (~0.2 for N ~ 25), which yields spurious crossings
+  for high-order loops (see design_pc.json "poly_method_unreliable").
+* A zero of L at s = 0 (L(0) = 0) is reported as a phase crossing at
+  w = 0 with gm = inf (null here).
+* np.unwrap on a 200-point grid is not always the continuous phase
+  (ellip N=8, rp=0.5, rs=40: a high-Q pole pair turns the phase by more than
+  180 deg between two samples); such cases are flagged in filters.json.
+
+Design notes (design_pc.json)
+-----------------------------
+* No control.minreal is used: the loops are assembled as explicit
+  polynomials with the exact algebraic cancellations (a1, D, z^-1, common
+  ZOH denominator), giving an order-10 continuous force loop (the naive
+  python-control product is order 19) and discrete loops of order 9
+  (velocity, with F_V2d = 1) and 12 (force).
+* F_V2 (500 Hz) prewarped at its own cut-off with T = 1 ms sits exactly at
+  Nyquist; python-control then returns (z+1)/(z+1), which is cancelled to
+  F_V2d = 1.  A variant with plain Tustin for F_V2 is also written.
+* All margins are cross-checked against a dense-grid + brentq evaluation
+  of the loop built factor by factor (printed to stdout).
 
 How to run
 ----------
@@ -783,7 +806,10 @@ def c2d_entry(num, den, dt, method, prewarp=None):
         hd = np.polyval(nd, z) / np.polyval(dd, z)
         assert np.allclose(hc, hd, rtol=1e-8), (num, den, method)
     n0, d0 = normalise(num, den)
+    degenerate = prewarp is not None and abs(prewarp * dt / 2.0
+                                             - math.pi / 2.0) < 1e-9
     return {"num": farr(n0), "den": farr(d0), "dt": dt,
+            "degenerate_prewarp_at_nyquist": degenerate,
             "method": "tustin" if method == "bilinear" else method,
             "pc_method": pc_method,
             "prewarp_rad_s": fnum(prewarp),
@@ -801,6 +827,7 @@ def gen_c2d():
         c2d_entry([w500], [1.0, w500], 0.001, "tustin_prewarp", w500),
         c2d_entry([w500], [1.0, w500], 0.001, "zoh"),
         c2d_entry([w500], [1.0, w500], 0.001, "tustin"),
+        c2d_entry([w500], [1.0, w500], 0.0001, "tustin_prewarp", w500),
         c2d_entry(b_c1, a_c1, 0.001, "tustin_prewarp", w596),
         c2d_entry(b_c1, a_c1, 0.001, "tustin"),
         c2d_entry(b_b2, a_b2, 0.001, "tustin_prewarp", w712),
@@ -822,7 +849,12 @@ def gen_c2d():
                  "with Twarp = 2 tan(w dt/2)/w, i.e. s = w/tan(w dt/2) "
                  "(z-1)/(z+1)). numd/dend normalised to dend[0]==1, numd "
                  "left-padded with zeros to len(dend). num/den = continuous "
-                 "system normalised to den[0]==1.",
+                 "system normalised to den[0]==1. "
+                 "degenerate_prewarp_at_nyquist: prewarp frequency == pi/dt "
+                 "(e.g. 2 pi 500 at dt = 1 ms): Twarp = 2 tan(pi/2)/w with "
+                 "tan(fl(pi/2)) = 1.633e16, so the result is (z+1)/(z+1) up "
+                 "to rounding (numd[1] = 1.0000000000000002 is noise); "
+                 "compare with an absolute tolerance.",
         "cases": cases,
     })
     return cases
@@ -1248,7 +1280,7 @@ def gen_design():
                  "loops; accurate to ~1e-7 relative); 'refined' = dense "
                  "grid + brentq on a factor-by-factor evaluation (most "
                  "accurate); 'poly_method_unreliable' = method='poly', "
-                 "which for these order-12 z-polynomials accepts roots off "
+                 "which for these order-9/12 z-polynomials accepts roots off "
                  "the unit circle (tolerance eps^(1/N) ~ 0.2) and reports "
                  "spurious crossings - do not test against it.",
         "params": {k: v for k, v in P.items()},

@@ -388,3 +388,16 @@ mod tests {
         assert!((last + 180.0).abs() < 1.0, "{last}");
     }
 }
+
+impl Response for crate::tf::Block {
+    fn response(&self, w: f64) -> Complex64 {
+        let x = match self.dt() {
+            None => Complex64::new(0.0, w),
+            Some(t) => Complex64::from_polar(1.0, w * t),
+        };
+        self.eval(x)
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.dt()
+    }
+}

@@ -363,3 +363,102 @@ mod tests {
         assert!((r.den().coeffs()[1] - 2.0).abs() < 1e-12);
     }
 }
+
+/// A block diagram evaluated point by point: the response of an interconnection is
+/// computed from the responses of its parts, never from the expanded polynomials. For
+/// high-order sampled loops (roots clustered near `z = 1`) this keeps full precision where
+/// Horner's rule on the expanded product loses digits.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Block {
+    /// A transfer function.
+    Tf(Tf),
+    /// A constant gain.
+    Gain(f64),
+    /// The product of the parts.
+    Series(Vec<Block>),
+    /// `forward / (1 − sign · forward · feedback)`.
+    Feedback {
+        /// Forward path.
+        forward: Box<Block>,
+        /// Feedback path.
+        feedback: Box<Block>,
+        /// −1 for negative feedback.
+        sign: f64,
+    },
+}
+
+impl Block {
+    /// Evaluate at a complex point (`s`, or `z` for sampled parts).
+    pub fn eval(&self, x: Complex64) -> Complex64 {
+        match self {
+            Block::Tf(t) => t.eval(x),
+            Block::Gain(k) => Complex64::new(*k, 0.0),
+            Block::Series(v) => v.iter().fold(Complex64::new(1.0, 0.0), |a, b| a * b.eval(x)),
+            Block::Feedback {
+                forward,
+                feedback,
+                sign,
+            } => {
+                let f = forward.eval(x);
+                f / (1.0 - *sign * f * feedback.eval(x))
+            }
+        }
+    }
+
+    /// The sample time of the first sampled part, if any.
+    pub fn dt(&self) -> Option<f64> {
+        match self {
+            Block::Tf(t) => t.dt(),
+            Block::Gain(_) => None,
+            Block::Series(v) => v.iter().find_map(|b| b.dt()),
+            Block::Feedback {
+                forward, feedback, ..
+            } => forward.dt().or(feedback.dt()),
+        }
+    }
+
+    /// Expand to one transfer function (for poles and closed-loop stability).
+    pub fn to_tf(&self) -> Result<Tf> {
+        match self {
+            Block::Tf(t) => Ok(t.clone()),
+            Block::Gain(k) => Tf::gain(*k, None),
+            Block::Series(v) => {
+                let mut acc: Option<Tf> = None;
+                for b in v {
+                    let t = b.to_tf()?;
+                    acc = Some(match acc {
+                        None => t,
+                        Some(a) => match (a.dt(), t.dt()) {
+                            (Some(_), None) if t.den().degree() == 0 => a.series(&t.with_dt(a.dt()))?,
+                            (None, Some(_)) if a.den().degree() == 0 => a.with_dt(t.dt()).series(&t)?,
+                            _ => a.series(&t)?,
+                        },
+                    });
+                }
+                acc.map_or_else(|| Tf::gain(1.0, None), Ok)
+            }
+            Block::Feedback {
+                forward,
+                feedback,
+                sign,
+            } => forward.to_tf()?.feedback(&feedback.to_tf()?, *sign),
+        }
+    }
+
+    /// Series connection of two blocks.
+    pub fn then(self, other: Block) -> Block {
+        match self {
+            Block::Series(mut v) => {
+                v.push(other);
+                Block::Series(v)
+            }
+            b => Block::Series(vec![b, other]),
+        }
+    }
+}
+
+impl From<Tf> for Block {
+    fn from(t: Tf) -> Self {
+        Block::Tf(t)
+    }
+}

@@ -33,8 +33,10 @@ use crate::search::{Candidate, FilterSpec, SearchSpace, evaluate_shape, filter_s
 use haptex_device::{DeviceParams, HumanParams, ParamError, Plant};
 use haptex_lti::discretize::{Method, c2d};
 use haptex_lti::filters::{first_order_lowpass, lowpass};
-use haptex_lti::freq::{Crossing, Margins, bandwidth_below, logspace, margins_on};
-use haptex_lti::freq::Response;
+use haptex_lti::freq::{
+    Crossing, GainSweep, Margins, bandwidth_below, logspace, margins_from_samples, margins_on,
+    sample,
+};
 use haptex_lti::tf::Block;
 use haptex_lti::{Complex64, Family, LtiError, Tf, hz_to_rad, rad_to_hz};
 use serde::{Deserialize, Serialize};
@@ -317,14 +319,186 @@ pub struct VelocityLoop {
     pub gain_margin_db: Option<f64>,
     /// `s_V`: −3 dB bandwidth of `T_v` relative to DC with the finger spring removed, Hz.
     pub bandwidth_hz: Option<f64>,
-    /// The same loop with the stiffest user: −3 dB below the peak of `|T_v|`, upper edge, Hz.
-    pub bandwidth_with_user_hz: Option<f64>,
     /// All crossings and stability.
     pub margins: LoopMargins,
-    /// The ranked filter search (all candidates).
-    pub filter_search: Vec<Candidate>,
+    /// The ranked filter search (all candidates, with their feasibility on this plant).
+    pub filter_search: Vec<RankedCandidate>,
     /// The paper's filter evaluated with the search's rule.
     pub paper_filter_check: PaperFilterCheck,
+}
+
+/// A search candidate judged as the velocity-loop filter of the design plant: with
+/// `K_v = M_tot s_p`, the velocity loop must close stably with the required margins, both
+/// continuous and as sampled at `dt_s`, and `s_p` must stay below the anti-resonance `s_g`
+/// (paper Sec. 5.1: the velocity bandwidth is kept below `s_g`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RankedCandidate {
+    /// The candidate.
+    #[serde(flatten)]
+    pub candidate: Candidate,
+    /// `K_v` it implies, N·s/m.
+    pub k_v: f64,
+    /// Velocity-loop phase margin with it, degrees.
+    pub velocity_phase_margin_deg: Option<f64>,
+    /// Velocity-loop gain margin with it, dB.
+    pub velocity_gain_margin_db: Option<f64>,
+    /// Closed velocity loop stable.
+    pub velocity_stable: bool,
+    /// Sampled velocity-loop phase margin with it, degrees.
+    pub discrete_velocity_phase_margin_deg: Option<f64>,
+    /// Sampled velocity-loop gain margin with it, dB.
+    pub discrete_velocity_gain_margin_db: Option<f64>,
+    /// Sampled closed velocity loop stable.
+    pub discrete_velocity_stable: bool,
+    /// All requirements met.
+    pub feasible: bool,
+    /// Why not, when not.
+    pub infeasible_because: Option<String>,
+}
+
+/// What the ranking of candidates shares: the plant's continuous and sampled parts.
+struct RankContext {
+    plant: Plant,
+    p_v: Block,
+    fv2: Tf,
+    fb_d: Block,
+    delay: Tf,
+    grid: Vec<f64>,
+    grid_d: Vec<f64>,
+    /// `F_V2 P_v` sampled on `grid` (shared by every candidate).
+    fb_samples: Vec<Complex64>,
+    /// `z⁻¹ F_V2d D P_xd` sampled on `grid_d`.
+    fb_d_samples: Vec<Complex64>,
+}
+
+impl RankContext {
+    fn new(plant: Plant, opts: &DesignOptions) -> Result<Self, DesignError> {
+        let dt = opts.dt_s;
+        let fv2 = first_order_lowpass(hz_to_rad(opts.fv2_cutoff_hz))?.to_tf()?;
+        let mut notes = Vec::new();
+        let fv2d = tustin_filter(&fv2, opts.fv2_cutoff_hz, dt, "F_V2", &mut notes)?;
+        let p_xd = c2d(&plant.xm_over_fm()?, dt, Method::Zoh)?;
+        let diff = Tf::discrete(vec![1.0 / dt, -1.0 / dt], vec![1.0, 0.0], dt)?;
+        let p_v = Block::Tf(plant.vm_over_fm()?);
+        let fb_d = Block::Tf(fv2d).then(Block::Tf(diff)).then(Block::Tf(p_xd));
+        let delay = Tf::delay(dt)?;
+        let grid = design_grid();
+        let grid_d = discrete_grid(dt);
+        let fb = Block::Tf(fv2.clone()).then(p_v.clone());
+        let fb_samples = sample(&fb, &grid);
+        let fb_d_samples = sample(&Block::Tf(delay.clone()).then(fb_d.clone()), &grid_d);
+        Ok(RankContext {
+            plant,
+            p_v,
+            fv2,
+            fb_d,
+            delay,
+            grid,
+            grid_d,
+            fb_samples,
+            fb_d_samples,
+        })
+    }
+}
+
+fn margin_problems(
+    what: &str,
+    m: &LoopMargins,
+    opts: &DesignOptions,
+    why: &mut Vec<String>,
+) {
+    if !m.closed_loop_stable {
+        why.push(format!("the {what} velocity loop is unstable"));
+        return;
+    }
+    if let Some(pm) = m.phase_margin_deg
+        && pm < opts.pm_min_deg
+    {
+        why.push(format!("{what} PM {pm:.1} deg < {} deg", opts.pm_min_deg));
+    }
+    if let Some(gm) = m.gain_margin_db
+        && gm < opts.gm_min_db
+    {
+        why.push(format!("{what} GM {gm:.1} dB < {} dB", opts.gm_min_db));
+    }
+}
+
+fn rank_candidate(
+    c: Candidate,
+    ctx: &RankContext,
+    opts: &DesignOptions,
+) -> Result<RankedCandidate, DesignError> {
+    let plant = &ctx.plant;
+    let fv1 = tf_of(&c.filter)?;
+    let k_v = plant.m_tot() * hz_to_rad(c.s_p_hz);
+    let l_v = Block::Tf(fv1.scale(k_v))
+        .then(Block::Tf(ctx.fv2.clone()))
+        .then(ctx.p_v.clone());
+    let fv1_zpk = lowpass(c.filter.family, c.filter.order, hz_to_rad(c.filter.cutoff_hz))?;
+    let samples: Vec<Complex64> = ctx
+        .grid
+        .iter()
+        .zip(&ctx.fb_samples)
+        .map(|(&w, fb)| fv1_zpk.freq(w) * k_v * fb)
+        .collect();
+    let m = LoopMargins::from(
+        &margins_from_samples(&l_v, &ctx.grid, &samples)?,
+        closed_loop_stable(&l_v)?,
+    );
+    let mut why = Vec::new();
+    if c.s_p_hz >= rad_to_hz(plant.s_g()) {
+        why.push(format!(
+            "s_p = {:.1} Hz is not below s_g = {:.1} Hz",
+            c.s_p_hz,
+            rad_to_hz(plant.s_g())
+        ));
+    }
+    margin_problems("continuous", &m, opts, &mut why);
+    // The same loop as it runs.
+    let mut notes = Vec::new();
+    let fv1d = tustin_filter(&fv1, c.filter.cutoff_hz, opts.dt_s, "F_V1", &mut notes)?;
+    let l_vd = Block::Tf(ctx.delay.clone())
+        .then(Block::Tf(fv1d.scale(k_v)))
+        .then(ctx.fb_d.clone());
+    let fv1d_zpk = fv1_zpk.c2d_tustin(opts.dt_s, tustin_prewarp(c.filter.cutoff_hz, opts.dt_s))?;
+    let samples_d: Vec<Complex64> = ctx
+        .grid_d
+        .iter()
+        .zip(&ctx.fb_d_samples)
+        .map(|(&w, fb)| fv1d_zpk.freq(w) * k_v * fb)
+        .collect();
+    let md = LoopMargins::from(
+        &margins_from_samples(&l_vd, &ctx.grid_d, &samples_d)?,
+        closed_loop_stable(&l_vd)?,
+    );
+    margin_problems("sampled", &md, opts, &mut why);
+    Ok(RankedCandidate {
+        candidate: c,
+        k_v,
+        velocity_phase_margin_deg: m.phase_margin_deg,
+        velocity_gain_margin_db: m.gain_margin_db,
+        velocity_stable: m.closed_loop_stable,
+        discrete_velocity_phase_margin_deg: md.phase_margin_deg,
+        discrete_velocity_gain_margin_db: md.gain_margin_db,
+        discrete_velocity_stable: md.closed_loop_stable,
+        feasible: why.is_empty(),
+        infeasible_because: if why.is_empty() { None } else { Some(why.join("; ")) },
+    })
+}
+
+/// The filter search of Sec. 5.1 with each candidate judged on the design plant.
+pub fn ranked_filter_search(
+    device: &DeviceParams,
+    human: &HumanParams,
+    opts: &DesignOptions,
+) -> Result<Vec<RankedCandidate>, DesignError> {
+    device.validate()?;
+    human.validate()?;
+    opts.validate()?;
+    let plant = Plant::new(*device, human.stiffest())?;
+    let raw = filter_search(&opts.search, plant.s_r(), opts.attenuation_db, opts.phi_p_deg)?;
+    let ctx = RankContext::new(plant, opts)?;
+    raw.into_iter().map(|c| rank_candidate(c, &ctx, opts)).collect()
 }
 
 /// The paper's `F_V1` measured against the search's rule.
@@ -356,8 +530,10 @@ pub struct ForceLoop {
     /// The same limit with the paper's `s_V` = 20.6 Hz.
     pub k_f_upper_paper_s_v: f64,
     /// Largest `K_f` that keeps the margin requirements for every user in the sweep range
-    /// up to `K_u,max`.
+    /// up to `K_u,max` (continuous loop).
     pub k_f_max_for_margins: Option<f64>,
+    /// The same for the loop as it runs (sampled, with its delay); the auto design uses it.
+    pub k_f_max_for_margins_discrete: Option<f64>,
     /// Worst-margin gain crossover, Hz.
     pub crossover_hz: Option<f64>,
     /// Worst phase margin, degrees.
@@ -520,15 +696,40 @@ fn closed_bandwidth(l: &Block, grid: &[f64]) -> Result<Option<f64>, DesignError>
     Ok(bandwidth_below(&t, dc, 3.0, grid).map(rad_to_hz))
 }
 
-/// Largest `K_f` in `[0, hi]` with `ok(K_f)`, assuming feasibility is an interval from 0.
-fn bisect_max(mut ok: impl FnMut(f64) -> Result<bool, DesignError>, hi: f64) -> Result<Option<f64>, DesignError> {
-    let (mut lo, mut hi) = (0.0, hi);
-    if !ok(1e-6)? {
+/// Largest `K_f ≤ hi` for which every loop `K_f·L` keeps PM ≥ `pm_min` at every gain
+/// crossover and GM ≥ `gm_min` at every phase crossover. The loops must be open-loop stable:
+/// then positive gain margins at every phase crossover mean the Nyquist curve cannot
+/// encircle −1, so the closed loops are stable too. Bisection on `K_f`; each loop is
+/// sampled once and scaled.
+fn k_f_max_for_margins(
+    unit: &[Block],
+    grid: &[f64],
+    pm_min: f64,
+    gm_min: f64,
+    hi: f64,
+) -> Result<Option<f64>, DesignError> {
+    let sweeps = unit
+        .iter()
+        .map(|l| GainSweep::new(l, grid))
+        .collect::<Result<Vec<_>, _>>()?;
+    let ok = |k: f64| -> Result<bool, DesignError> {
+        for sw in &sweeps {
+            let m = sw.margins(k);
+            if m.gain_crossings.iter().any(|c| c.margin < pm_min)
+                || m.phase_crossings.iter().any(|c| c.margin < gm_min)
+            {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    };
+    if !ok(1e-9)? {
         return Ok(None);
     }
     if ok(hi)? {
         return Ok(Some(hi));
     }
+    let (mut lo, mut hi) = (0.0, hi);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
         if ok(mid)? {
@@ -547,6 +748,19 @@ pub fn design(
     opts: &DesignOptions,
     kind: DesignKind,
 ) -> Result<Design, DesignError> {
+    let ranked = ranked_filter_search(device, human, opts)?;
+    design_with_search(device, human, opts, kind, ranked)
+}
+
+/// Run the procedure with a filter search already made by [`ranked_filter_search`] for
+/// the same parameters (the paper and auto designs share it).
+pub fn design_with_search(
+    device: &DeviceParams,
+    human: &HumanParams,
+    opts: &DesignOptions,
+    kind: DesignKind,
+    search: Vec<RankedCandidate>,
+) -> Result<Design, DesignError> {
     device.validate()?;
     human.validate()?;
     opts.validate()?;
@@ -555,24 +769,28 @@ pub fn design(
     let s_r = plant.s_r();
 
     // ---- Filter search (Sec. 5.1).
-    let search = filter_search(&opts.search, s_r, opts.attenuation_db, opts.phi_p_deg)?;
+    let fv2 = first_order_lowpass(hz_to_rad(opts.fv2_cutoff_hz))?.to_tf()?;
     let paper_spec = opts.paper_filter()?;
     let fv1_spec = match kind {
         DesignKind::Paper => paper_spec,
         DesignKind::Auto => {
             search
-                .first()
+                .iter()
+                .find(|c| c.feasible)
                 .ok_or_else(|| {
-                    DesignError::Infeasible(
-                        "the filter search found no filter that reaches the attenuation at s_r"
-                            .into(),
-                    )
+                    DesignError::Infeasible(format!(
+                        "the filter search found no feasible filter: {} candidates reach {} dB at s_r, none keeps s_p below s_g with stable continuous and sampled velocity loops of PM >= {} deg and GM >= {} dB",
+                        search.len(),
+                        opts.attenuation_db,
+                        opts.pm_min_deg,
+                        opts.gm_min_db
+                    ))
                 })?
+                .candidate
                 .filter
         }
     };
     let fv1 = tf_of(&fv1_spec)?;
-    let fv2 = first_order_lowpass(hz_to_rad(opts.fv2_cutoff_hz))?.to_tf()?;
     let fv1_grid = logspace(hz_to_rad(0.01), hz_to_rad(5000.0), 2001);
     let s_p = haptex_lti::freq::frequency_of_lag(&fv1, opts.phi_p_deg, &fv1_grid).ok_or_else(
         || {
@@ -598,7 +816,10 @@ pub fn design(
     )?;
     let rank_of_shape = search
         .iter()
-        .position(|c| c.filter.family == paper_spec.family && c.filter.order == paper_spec.order)
+        .position(|c| {
+            c.candidate.filter.family == paper_spec.family
+                && c.candidate.filter.order == paper_spec.order
+        })
         .map(|i| i + 1);
     let paper_check = PaperFilterCheck {
         filter: paper_spec,
@@ -626,43 +847,42 @@ pub fn design(
     } else {
         None
     };
-    // With the user: upper −3 dB edge below the peak.
-    let mags: Vec<f64> = grid.iter().map(|&w| loops.t_v.response(w).norm()).collect();
-    let (ipk, pk) = mags
-        .iter()
-        .enumerate()
-        .fold((0, 0.0), |acc, (i, &m)| if m > acc.1 { (i, m) } else { acc });
-    let bw_user = bandwidth_below(&loops.t_v, pk, 3.0, &grid[ipk..]).map(rad_to_hz);
 
     // ---- Force loop.
     let k_f_upper = s_v.map(|w| w / human.k_u_max);
     let k_f_upper_paper = hz_to_rad(crate::paper::S_V_HZ) / human.k_u_max;
-    // Margin-based K_f: every user from k_u_min to k_u_max.
+    // Margin-based K_f: every user from k_u_min to k_u_max, continuous and as it runs.
     let sweep_users = logspace(human.k_u_min, human.k_u_max, opts.sweep_points);
-    let mut unit_loops = Vec::with_capacity(sweep_users.len());
+    let mut unit_c = Vec::with_capacity(sweep_users.len());
+    let mut unit_d = Vec::with_capacity(sweep_users.len());
+    let mut open_loops_stable = true;
+    let mut open_loops_stable_d = true;
     for &k_u in &sweep_users {
         let p = Plant::new(*device, human.with_stiffness(k_u))?;
-        unit_loops.push(build_loops(&p, &fv1, &fv2, &ff, k_v)?.l_f_unit);
+        let lc = build_loops(&p, &fv1, &fv2, &ff, k_v)?;
+        open_loops_stable &= closed_loop_stable(&lc.l_v)?;
+        unit_c.push(lc.l_f_unit);
+        let ld = discrete_blocks(&p, &fv1_spec, opts.fv2_cutoff_hz, &ff_spec, k_v, opts.dt_s)?;
+        open_loops_stable_d &= closed_loop_stable(&ld.l_vd)?;
+        unit_d.push(ld.l_fd_unit);
     }
-    let ok = |k_f: f64| -> Result<bool, DesignError> {
-        for l in &unit_loops {
-            let lk = scaled(l, k_f);
-            let m = margins_on(&lk, &grid)?;
-            let pm_ok = m.gain_crossings.iter().all(|c| c.margin >= opts.pm_min_deg);
-            let gm_ok = m.phase_crossings.iter().all(|c| c.margin >= opts.gm_min_db);
-            if !(pm_ok && gm_ok && closed_loop_stable(&lk)?) {
-                return Ok(false);
-            }
-        }
-        Ok(true)
-    };
     let hi = 20.0 * k_f_upper.unwrap_or(k_f_upper_paper).max(opts.k_f);
-    let k_f_max = bisect_max(ok, hi)?;
+    let grid_d = discrete_grid(opts.dt_s);
+    let k_f_max = if open_loops_stable {
+        k_f_max_for_margins(&unit_c, &grid, opts.pm_min_deg, opts.gm_min_db, hi)?
+    } else {
+        None
+    };
+    let k_f_max_d = if open_loops_stable_d {
+        k_f_max_for_margins(&unit_d, &grid_d, opts.pm_min_deg, opts.gm_min_db, hi)?
+    } else {
+        None
+    };
     let k_f = match kind {
         DesignKind::Paper => opts.k_f,
-        DesignKind::Auto => k_f_max.ok_or_else(|| {
+        DesignKind::Auto => k_f_max_d.ok_or_else(|| {
             DesignError::Infeasible(format!(
-                "no K_f keeps PM >= {} deg and GM >= {} dB for every user",
+                "no K_f keeps PM >= {} deg and GM >= {} dB for every user in the sampled loop",
                 opts.pm_min_deg, opts.gm_min_db
             ))
         })?,
@@ -743,7 +963,6 @@ pub fn design(
             phase_margin_deg: v_margins.phase_margin_deg,
             gain_margin_db: v_margins.gain_margin_db,
             bandwidth_hz: s_v.map(rad_to_hz),
-            bandwidth_with_user_hz: bw_user,
             margins: v_margins,
             filter_search: search,
             paper_filter_check: paper_check,
@@ -754,6 +973,7 @@ pub fn design(
             k_f_upper,
             k_f_upper_paper_s_v: k_f_upper_paper,
             k_f_max_for_margins: k_f_max,
+            k_f_max_for_margins_discrete: k_f_max_d,
             crossover_hz: f_margins.crossover_hz,
             phase_margin_deg: f_margins.phase_margin_deg,
             gain_margin_db: f_margins.gain_margin_db,
@@ -771,6 +991,12 @@ pub fn design(
     })
 }
 
+/// The prewarp frequency for a filter with this cut-off: the cut-off itself when it lies
+/// below 0.9·Nyquist, none above.
+fn tustin_prewarp(cutoff_hz: f64, dt: f64) -> Option<f64> {
+    (cutoff_hz < 0.9 * 0.5 / dt).then(|| hz_to_rad(cutoff_hz))
+}
+
 /// Discretise a filter by Tustin, prewarped at its cut-off when that lies below 0.9·Nyquist.
 fn tustin_filter(tf: &Tf, cutoff_hz: f64, dt: f64, name: &str, notes: &mut Vec<String>) -> Result<Tf, DesignError> {
     let nyq = 0.5 / dt;
@@ -786,16 +1012,25 @@ fn tustin_filter(tf: &Tf, cutoff_hz: f64, dt: f64, name: &str, notes: &mut Vec<S
     Ok(c2d(tf, dt, Method::Tustin { prewarp_rad_s: prewarp })?)
 }
 
-/// The sampled loops (see the module docs).
-pub fn discrete_loops(
+/// The sampled loops of one plant: `L_vd` and `L_fd` for `K_f = 1`.
+struct DiscreteBlocks {
+    l_vd: Block,
+    l_fd_unit: Block,
+    notes: Vec<String>,
+}
+
+fn discrete_grid(dt: f64) -> Vec<f64> {
+    haptex_lti::freq::grid_between(hz_to_rad(0.01), hz_to_rad(5000.0), Some(dt))
+}
+
+fn discrete_blocks(
     plant: &Plant,
     fv1_spec: &FilterSpec,
     fv2_cutoff_hz: f64,
     ff_spec: &FilterSpec,
     k_v: f64,
-    k_f: f64,
     dt: f64,
-) -> Result<DiscreteLoops, DesignError> {
+) -> Result<DiscreteBlocks, DesignError> {
     let mut notes = Vec::new();
     let fv1 = tustin_filter(&tf_of(fv1_spec)?, fv1_spec.cutoff_hz, dt, "F_V1", &mut notes)?;
     let fv2c = first_order_lowpass(hz_to_rad(fv2_cutoff_hz))?.to_tf()?;
@@ -815,12 +1050,28 @@ pub fn discrete_loops(
         feedback: Box::new(fb),
         sign: -1.0,
     };
-    let l_fd = Block::Gain(k_f)
-        .then(Block::Tf(ff))
-        .then(inner)
-        .then(Block::Tf(p_fd));
-    let grid = haptex_lti::freq::grid_between(hz_to_rad(0.01), hz_to_rad(5000.0), Some(dt));
-    let vm = loop_margins(&l_vd, &grid)?;
+    let l_fd_unit = Block::Tf(ff).then(inner).then(Block::Tf(p_fd));
+    Ok(DiscreteBlocks {
+        l_vd,
+        l_fd_unit,
+        notes,
+    })
+}
+
+/// The sampled loops (see the module docs).
+pub fn discrete_loops(
+    plant: &Plant,
+    fv1_spec: &FilterSpec,
+    fv2_cutoff_hz: f64,
+    ff_spec: &FilterSpec,
+    k_v: f64,
+    k_f: f64,
+    dt: f64,
+) -> Result<DiscreteLoops, DesignError> {
+    let b = discrete_blocks(plant, fv1_spec, fv2_cutoff_hz, ff_spec, k_v, dt)?;
+    let l_fd = scaled(&b.l_fd_unit, k_f);
+    let grid = discrete_grid(dt);
+    let vm = loop_margins(&b.l_vd, &grid)?;
     let fm = loop_margins(&l_fd, &grid)?;
     let k_f_critical = fm
         .phase_crossings
@@ -835,7 +1086,7 @@ pub fn discrete_loops(
         force_loop: fm,
         force_bandwidth_hz,
         k_f_critical,
-        filter_discretisation: notes,
+        filter_discretisation: b.notes,
     })
 }
 

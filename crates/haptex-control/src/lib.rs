@@ -7,6 +7,7 @@
 
 pub mod design;
 pub mod paper;
+pub mod params;
 pub mod search;
 
 pub use design::{Design, DesignError, DesignKind, DesignOptions, design};

@@ -59,7 +59,7 @@ pub enum ParamError {
 
 /// Device parameters of one DOF (paper Table 1, SI units).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct DeviceParams {
     /// Motor mass reduced to the axis, kg.
     pub m_m: f64,
@@ -88,7 +88,7 @@ pub struct Finger {
 /// The human side of Table 1: the finger mass and damping, and the range of stiffness over
 /// users (`k_u_max` is the paper's design case).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct HumanParams {
     /// Finger mass, kg.
     pub m_u: f64,
@@ -97,12 +97,21 @@ pub struct HumanParams {
     /// Largest finger stiffness over users, N/m (the design case).
     pub k_u_max: f64,
     /// Smallest finger stiffness considered in robustness sweeps, N/m.
-    #[serde(default = "default_k_u_min")]
     pub k_u_min: f64,
 }
 
-fn default_k_u_min() -> f64 {
-    10.0
+/// Keys missing from a parameter file keep Table 1's value.
+impl Default for DeviceParams {
+    fn default() -> Self {
+        DeviceParams::TABLE1
+    }
+}
+
+/// Keys missing from a parameter file keep Table 1's value.
+impl Default for HumanParams {
+    fn default() -> Self {
+        HumanParams::TABLE1
+    }
 }
 
 impl DeviceParams {

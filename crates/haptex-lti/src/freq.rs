@@ -63,38 +63,79 @@ pub fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 }
 
 fn wrap_pi(x: f64) -> f64 {
-    let mut y = (x + PI).rem_euclid(2.0 * PI) - PI;
+    let mut y = x - 2.0 * PI * (x / (2.0 * PI)).round();
     if y <= -PI {
         y += 2.0 * PI;
+    } else if y > PI {
+        y -= 2.0 * PI;
     }
     y
 }
 
 /// Continuous phase at `w1` given the continuous phase `ph0` (rad) at `w0`.
 fn advance<R: Response + ?Sized>(r: &R, w0: f64, ph0: f64, w1: f64, depth: u32) -> f64 {
-    let a1 = r.response(w1).arg();
+    advance_known(r, w0, ph0, w1, r.response(w1).arg(), depth)
+}
+
+/// As [`advance`], with the principal angle `a1` at `w1` already known.
+fn advance_known<R: Response + ?Sized>(
+    r: &R,
+    w0: f64,
+    ph0: f64,
+    w1: f64,
+    a1: f64,
+    depth: u32,
+) -> f64 {
     let step = wrap_pi(a1 - ph0);
     if step.abs() <= PI / 4.0 || depth == 0 {
         return ph0 + step;
     }
     let mid = if w0 > 0.0 { (w0 * w1).sqrt() } else { 0.5 * w1 };
     let pm = advance(r, w0, ph0, mid, depth - 1);
-    advance(r, mid, pm, w1, depth - 1)
+    advance_known(r, mid, pm, w1, a1, depth - 1)
+}
+
+/// The response sampled on a grid.
+pub fn sample<R: Response + ?Sized>(r: &R, w: &[f64]) -> Vec<Complex64> {
+    w.iter().map(|&x| r.response(x)).collect()
 }
 
 /// Continuous phase (rad) along an increasing grid; the first value is principal.
 pub fn unwrapped_phase<R: Response + ?Sized>(r: &R, w: &[f64]) -> Vec<f64> {
+    unwrapped_phase_from(r, w, &sample(r, w))
+}
+
+/// Continuous phase from samples already taken on the grid (`r` is evaluated only where
+/// a step must be subdivided).
+pub fn unwrapped_phase_from<R: Response + ?Sized>(
+    r: &R,
+    w: &[f64],
+    samples: &[Complex64],
+) -> Vec<f64> {
     let mut out = Vec::with_capacity(w.len());
     if w.is_empty() {
         return out;
     }
-    let mut ph = r.response(w[0]).arg();
+    let mut ph = samples[0].arg();
     out.push(ph);
     for i in 1..w.len() {
-        ph = advance(r, w[i - 1], ph, w[i], 24);
+        ph = advance_known(r, w[i - 1], ph, w[i], samples[i].arg(), 24);
         out.push(ph);
     }
     out
+}
+
+/// A response multiplied by a constant gain.
+#[derive(Debug, Clone, Copy)]
+pub struct Scaled<'a, R: ?Sized>(pub &'a R, pub f64);
+
+impl<R: Response + ?Sized> Response for Scaled<'_, R> {
+    fn response(&self, w: f64) -> Complex64 {
+        self.0.response(w) * self.1
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.0.sample_time()
+    }
 }
 
 /// Bode data.
@@ -197,82 +238,148 @@ pub fn margins(tf: &Tf) -> Result<Margins> {
 /// Margins of any response on a given increasing grid (crossings are refined between grid
 /// points by bisection to machine precision).
 pub fn margins_on<R: Response + ?Sized>(r: &R, grid: &[f64]) -> Result<Margins> {
-    if grid.len() < 2 {
-        return Err(LtiError::InvalidParameter {
-            what: "grid length",
-            value: grid.len() as f64,
-            why: "a margin search needs at least two frequencies",
-        });
+    margins_from_samples(r, grid, &sample(r, grid))
+}
+
+/// Margins from samples already taken on `grid`; `r` is evaluated only to refine
+/// crossings.
+pub fn margins_from_samples<R: Response + ?Sized>(
+    r: &R,
+    grid: &[f64],
+    samples: &[Complex64],
+) -> Result<Margins> {
+    Ok(GainSweep::from_samples(r, grid, samples)?.margins(1.0))
+}
+
+/// Bisection in log frequency until the bracket is relatively narrower than 1e-13;
+/// `same_as_lo(w)` tells on which side `w` lies.
+fn bisect_w(mut lo: f64, mut hi: f64, mut same_as_lo: impl FnMut(f64) -> bool) -> f64 {
+    for _ in 0..64 {
+        let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
+        if same_as_lo(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-13 * hi {
+            break;
+        }
     }
-    let ph = unwrapped_phase(r, grid);
-    let mag: Vec<f64> = grid.iter().map(|&w| r.response(w).norm()).collect();
-    let mut phase_crossings = Vec::new();
-    let mut gain_crossings = Vec::new();
-    let band = |p: f64| ((p - PI) / (2.0 * PI)).floor();
-    for i in 0..grid.len() - 1 {
-        let (w0, w1) = (grid[i], grid[i + 1]);
-        // Phase crossing of an odd multiple of π.
-        let (b0, b1) = (band(ph[i]), band(ph[i + 1]));
-        if b0 != b1 {
-            // The line crossed: (2k+1)π with k chosen between the two phases.
-            let line = PI + 2.0 * PI * b0.max(b1);
-            let (mut lo, mut hi) = (w0, w1);
-            let (mut plo, _) = (ph[i], ph[i + 1]);
-            let sign_lo = plo - line;
-            for _ in 0..80 {
-                let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-                let pmid = advance(r, lo, plo, mid, 24);
-                if (pmid - line).signum() == sign_lo.signum() {
-                    lo = mid;
-                    plo = pmid;
-                } else {
-                    hi = mid;
-                }
-                if hi - lo <= 1e-15 * hi {
-                    break;
-                }
+    0.5 * (lo + hi)
+}
+
+fn worst(v: &[Crossing]) -> Option<Crossing> {
+    v.iter()
+        .min_by(|a, b| a.margin.abs().total_cmp(&b.margin.abs()))
+        .copied()
+}
+
+/// A loop prepared for margins at many gains `k·L`: the phase (and so every phase
+/// crossover) does not depend on `k`, the gain margins shift by `−20 log10 k`, and only the
+/// gain crossovers must be found again. Used to find the largest gain that keeps margins.
+#[derive(Debug)]
+pub struct GainSweep<'a, R: ?Sized> {
+    r: &'a R,
+    grid: &'a [f64],
+    mag: Vec<f64>,
+    phase_crossings: Vec<Crossing>,
+}
+
+impl<'a, R: Response + ?Sized> GainSweep<'a, R> {
+    /// Sample `r` on `grid` and find its phase crossovers.
+    pub fn new(r: &'a R, grid: &'a [f64]) -> Result<Self> {
+        Self::from_samples(r, grid, &sample(r, grid))
+    }
+
+    /// As [`GainSweep::new`] from samples already taken.
+    pub fn from_samples(r: &'a R, grid: &'a [f64], samples: &[Complex64]) -> Result<Self> {
+        if samples.len() != grid.len() {
+            return Err(LtiError::InvalidParameter {
+                what: "sample count",
+                value: samples.len() as f64,
+                why: "there must be one sample per grid frequency",
+            });
+        }
+        if grid.len() < 2 {
+            return Err(LtiError::InvalidParameter {
+                what: "grid length",
+                value: grid.len() as f64,
+                why: "a margin search needs at least two frequencies",
+            });
+        }
+        let ph = unwrapped_phase_from(r, grid, samples);
+        let band = |p: f64| ((p - PI) / (2.0 * PI)).floor();
+        let mut phase_crossings = Vec::new();
+        for i in 0..grid.len() - 1 {
+            let (b0, b1) = (band(ph[i]), band(ph[i + 1]));
+            if b0 == b1 {
+                continue;
             }
-            let w = 0.5 * (lo + hi);
+            // The line (2k+1)π between the two phases.
+            let line = PI + 2.0 * PI * b0.max(b1);
+            let below = ph[i] < line;
+            let (mut wl, mut pl) = (grid[i], ph[i]);
+            let w = bisect_w(grid[i], grid[i + 1], |mid| {
+                let pm = advance(r, wl, pl, mid, 24);
+                if (pm < line) == below {
+                    wl = mid;
+                    pl = pm;
+                    true
+                } else {
+                    false
+                }
+            });
             let gm = -20.0 * r.response(w).norm().log10();
             phase_crossings.push(Crossing { w, margin: gm });
         }
-        // Gain crossing |L| = 1.
-        let (l0, l1) = (mag[i].ln(), mag[i + 1].ln());
-        if l0.is_finite() && l1.is_finite() && (l0 > 0.0) != (l1 > 0.0) {
-            let (mut lo, mut hi) = (w0, w1);
-            for _ in 0..80 {
-                let mid = if lo > 0.0 { (lo * hi).sqrt() } else { 0.5 * hi };
-                let lm = r.response(mid).norm().ln();
-                if (lm > 0.0) == (l0 > 0.0) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-                if hi - lo <= 1e-15 * hi {
-                    break;
-                }
+        Ok(GainSweep {
+            r,
+            grid,
+            mag: samples.iter().map(|z| z.norm()).collect(),
+            phase_crossings,
+        })
+    }
+
+    /// Margins of `k·L`.
+    pub fn margins(&self, k: f64) -> Margins {
+        let shift = 20.0 * k.abs().log10();
+        let phase_crossings: Vec<Crossing> = self
+            .phase_crossings
+            .iter()
+            .map(|c| Crossing {
+                w: c.w,
+                margin: c.margin - shift,
+            })
+            .collect();
+        let mut gain_crossings = Vec::new();
+        let level = 1.0 / k.abs();
+        for i in 0..self.grid.len() - 1 {
+            let (m0, m1) = (self.mag[i], self.mag[i + 1]);
+            if !(m0.is_finite() && m1.is_finite() && m0 > 0.0 && m1 > 0.0) {
+                continue;
             }
-            let w = 0.5 * (lo + hi);
-            let deg = r.response(w).arg().to_degrees();
-            let pm = deg.rem_euclid(360.0) - 180.0;
+            let above = m0 > level;
+            if above == (m1 > level) {
+                continue;
+            }
+            let w = bisect_w(self.grid[i], self.grid[i + 1], |mid| {
+                (self.r.response(mid).norm() > level) == above
+            });
+            let z = self.r.response(w) * k;
+            let pm = z.arg().to_degrees().rem_euclid(360.0) - 180.0;
             gain_crossings.push(Crossing { w, margin: pm });
         }
+        let gw = worst(&phase_crossings);
+        let pw = worst(&gain_crossings);
+        Margins {
+            gain_margin_db: gw.map(|c| c.margin),
+            phase_crossover_rad_s: gw.map(|c| c.w),
+            phase_margin_deg: pw.map(|c| c.margin),
+            gain_crossover_rad_s: pw.map(|c| c.w),
+            phase_crossings,
+            gain_crossings,
+        }
     }
-    let worst = |v: &[Crossing]| {
-        v.iter()
-            .min_by(|a, b| a.margin.abs().total_cmp(&b.margin.abs()))
-            .copied()
-    };
-    let gw = worst(&phase_crossings);
-    let pw = worst(&gain_crossings);
-    Ok(Margins {
-        gain_margin_db: gw.map(|c| c.margin),
-        phase_crossover_rad_s: gw.map(|c| c.w),
-        phase_margin_deg: pw.map(|c| c.margin),
-        gain_crossover_rad_s: pw.map(|c| c.w),
-        phase_crossings,
-        gain_crossings,
-    })
 }
 
 /// First frequency on the grid (refined by bisection) where `|T(jω)|` drops `drop_db`
@@ -299,7 +406,7 @@ pub fn bandwidth_below<R: Response + ?Sized>(
                 } else {
                     lo = mid;
                 }
-                if hi - lo <= 1e-15 * hi {
+                if hi - lo <= 1e-13 * hi {
                     break;
                 }
             }
@@ -342,7 +449,7 @@ pub fn frequency_of_lag<R: Response + ?Sized>(r: &R, lag_deg: f64, grid: &[f64])
                 } else {
                     hi = mid;
                 }
-                if hi - lo <= 1e-15 * hi {
+                if hi - lo <= 1e-13 * hi {
                     break;
                 }
             }

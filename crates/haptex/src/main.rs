@@ -1,1 +1,61 @@
-fn main() {}
+//! `haptex` — command-line tools of the HAPTEX virtual-textile system.
+
+mod design_cmd;
+mod plot;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(name = "haptex", version, about = "HAPTEX: touch virtual textiles — tools for the force-feedback loop")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Dimension the explicit force controller (paper Sec. 5) from the identified
+    /// parameters (paper Table 1, or --params) and compare with the paper's tables.
+    Design(DesignArgs),
+}
+
+/// Options of `haptex design`.
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// Parameter file (TOML) replacing Table 1: [device], [human], optional [design].
+    #[arg(long, value_name = "FILE.toml")]
+    pub params: Option<PathBuf>,
+    /// Report first the design made of the filter-search winner and the margin-based K_f
+    /// (the paper's design is shown beside it).
+    #[arg(long)]
+    pub auto: bool,
+    /// Print the result as JSON instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+    /// Write report.md, design.json and SVG Bode plots into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// How many filter-search candidates the text report lists.
+    #[arg(long, default_value_t = 12)]
+    pub top: usize,
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Design(a) => design_cmd::run(&a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,447 @@
+//! `haptex design`: the controller dimensioning as a report.
+
+use crate::DesignArgs;
+use crate::plot::{BodeCurve, Series, bode_svg, xy_svg};
+use anyhow::{Context, Result};
+use haptex_control::design::{Design, DesignKind, design_loops};
+use haptex_control::paper::{self, Comparison, PaperValues};
+use haptex_control::params::ParamsFile;
+use haptex_control::design::{design_with_search, ranked_filter_search};
+use haptex_device::Plant;
+use haptex_lti::freq::{Response, bode, logspace};
+use haptex_lti::tf::Block;
+use haptex_lti::hz_to_rad;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Definitions printed with every report (what the numbers mean).
+pub const DEFINITIONS: [&str; 6] = [
+    "Margins follow python-control's stability_margins: every crossing is found; the reported gain margin is the one closest to 0 dB, the phase margin the one smallest in magnitude, PM = (phase mod 360) - 180.",
+    "Velocity-loop bandwidth s_V: with the finger spring the loop v_m/v_ref has zero DC gain, so s_V is the -3 dB frequency (relative to DC) of the same loop with the spring removed (K_u = 0, finger mass and damping kept);",
+    "Force-loop bandwidth: the -3 dB frequency of F_u/F_des relative to its DC gain K_f K_v/(1 + K_f K_v).",
+    "Static error: the paper's 1/(K_v K_f) and the exact 1/(1 + L_f(0)) with L_f(0) = K_f K_v F_V1(0).",
+    "Zero-force disturbance per unit user speed: K_v/(1 + K_v K_f) for a transparent device, (K_v + C_m + C_g)/(1 + K_v K_f) with the device's viscosities.",
+    "Discrete loop: 1 kHz, ZOH plant, encoder differentiation (z-1)/(Tz), one sample of computation delay, Tustin filters prewarped at their cut-off (plain Tustin for F_V2, whose 500 Hz cut-off is the Nyquist frequency).",
+];
+
+#[derive(Serialize)]
+struct Output<'a> {
+    #[serde(flatten)]
+    design: &'a Design,
+    parameters_source: String,
+    paper: PaperValues,
+    comparison: Vec<Comparison>,
+    definitions: &'static [&'static str],
+    other_design: &'a Design,
+}
+
+fn fmt_opt(v: Option<f64>, prec: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.prec$}"),
+        Some(_) => "n/a".into(),
+        None => "inf".into(),
+    }
+}
+
+fn rel(model: Option<f64>, paper: f64) -> String {
+    match model {
+        Some(m) if m.is_finite() => format!("{:+.1} %", 100.0 * (m - paper) / paper),
+        _ => "n/a".into(),
+    }
+}
+
+/// The Markdown report (also printed on stdout).
+pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> String {
+    let mut s = String::new();
+    let (paper_d, auto_d) = match primary.kind {
+        DesignKind::Paper => (primary, other),
+        DesignKind::Auto => (other, primary),
+    };
+    let v = &primary.velocity_loop;
+    let f = &primary.force_loop;
+    let p = &primary.plant;
+    let _ = writeln!(s, "# HAPTEX explicit force controller: dimensioning\n");
+    let _ = writeln!(
+        s,
+        "Design reported first: **{}** (F_V1 = {}; K_f = {:.4} m/(s N)). Parameters: {source}.\n",
+        match primary.kind {
+            DesignKind::Paper => "paper",
+            DesignKind::Auto => "auto",
+        },
+        v.filter.describe(),
+        f.k_f
+    );
+    let _ = writeln!(s, "## Plant (stiffest user, K_u,max = {} N/m)\n", p.human.k_u_max);
+    let _ = writeln!(s, "| quantity | model | paper | diff |\n|---|---|---|---|");
+    for (name, m, pv) in [
+        ("s_u (Hz)", p.s_u_hz, paper::S_U_HZ),
+        ("s_g (Hz)", p.s_g_hz, paper::S_G_HZ),
+        ("s_r (Hz)", p.s_r_hz, paper::S_R_HZ),
+        ("s_u',max (Hz)", p.s_u_prime_hz, paper::S_U_PRIME_HZ),
+    ] {
+        let _ = writeln!(s, "| {name} | {m:.3} | {pv} | {} |", rel(Some(m), pv));
+    }
+    let _ = writeln!(s, "| M_tot (kg) | {:.4} | | |", p.m_tot_kg);
+    let _ = writeln!(s, "| M_r (kg) | {:.5} | | |\n", p.m_r_kg);
+
+    // Filter search.
+    let pc = &v.paper_filter_check;
+    let _ = writeln!(
+        s,
+        "## Velocity-loop filter search (Sec. 5.1)\n\nFor every shape, the cut-off that gives the required attenuation at s_r = {:.2} Hz, then s_p where the lag reaches phi_P; ranked by s_r - s_p (smaller is better). {} candidates; the best {}:\n",
+        p.s_r_hz,
+        v.filter_search.len(),
+        top.min(v.filter_search.len())
+    );
+    let _ = writeln!(
+        s,
+        "| rank | family | order | ripple (dB) | stop band (dB) | cut-off (Hz) | s_p (Hz) | s_r - s_p (Hz) | K_v | velocity PM / GM | feasible |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (i, rc) in v.filter_search.iter().take(top).enumerate() {
+        let c = &rc.candidate;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} | {} / {} | {} |",
+            i + 1,
+            c.filter.family_name,
+            c.filter.order,
+            c.filter.ripple_db.map(|x| format!("{x}")).unwrap_or_default(),
+            c.filter.stop_db.map(|x| format!("{x}")).unwrap_or_default(),
+            c.filter.cutoff_hz,
+            c.s_p_hz,
+            c.metric_hz,
+            rc.k_v,
+            fmt_opt(rc.velocity_phase_margin_deg, 1),
+            fmt_opt(rc.velocity_gain_margin_db, 1),
+            match &rc.infeasible_because {
+                None => "yes".to_string(),
+                Some(w) => format!("no: {w}"),
+            }
+        );
+    }
+    if let Some(first) = v.filter_search.first() {
+        let _ = writeln!(
+            s,
+            "\nBest by s_r - s_p alone: {} (s_p = {:.2} Hz){}.",
+            first.candidate.filter.describe(),
+            first.candidate.s_p_hz,
+            if first.feasible { "" } else { ", which is not feasible" }
+        );
+    }
+    match v.filter_search.iter().position(|c| c.feasible) {
+        Some(i) => {
+            let w = &v.filter_search[i];
+            let _ = writeln!(
+                s,
+                "Winner (best feasible, rank {}): **{}**, s_p = {:.2} Hz. {} of {} candidates are feasible (s_p below s_g = {:.2} Hz; continuous and sampled velocity loops stable with the margin requirements).",
+                i + 1,
+                w.candidate.filter.describe(),
+                w.candidate.s_p_hz,
+                v.filter_search.iter().filter(|c| c.feasible).count(),
+                v.filter_search.len(),
+                p.s_g_hz
+            );
+        }
+        None => {
+            let _ = writeln!(s, "No candidate is feasible.");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nThe paper's choice ({}): attenuation at s_r {:.2} dB (the paper asks for {} dB), s_p = {:.2} Hz, s_r - s_p = {:.2} Hz.",
+        pc.filter.describe(),
+        pc.attenuation_at_s_r_db,
+        paper::ATTENUATION_DB,
+        pc.s_p_hz,
+        pc.metric_hz
+    );
+    if let Some(c) = &pc.same_shape_at_required_attenuation {
+        let _ = writeln!(
+            s,
+            "The same shape with the required attenuation would need a cut-off of {:.2} Hz (s_p = {:.2} Hz) and ranks {} of {}.\n",
+            c.filter.cutoff_hz,
+            c.s_p_hz,
+            pc.rank_of_shape.map(|r| r.to_string()).unwrap_or_else(|| "-".into()),
+            v.filter_search.len()
+        );
+    }
+
+    // The two designs side by side.
+    let _ = writeln!(s, "## Paper design and auto design side by side\n");
+    let _ = writeln!(s, "| quantity | paper design | auto design | paper's tables |\n|---|---|---|---|");
+    let row = |s: &mut String, name: &str, a: String, b: String, t: String| {
+        let _ = writeln!(s, "| {name} | {a} | {b} | {t} |");
+    };
+    row(&mut s, "F_V1", paper_d.velocity_loop.filter.describe(), auto_d.velocity_loop.filter.describe(), "Chebyshev I, order 3, 1 dB, 59.6 Hz".into());
+    row(&mut s, "F_V1 attenuation at s_r (dB)", format!("{:.2}", paper_d.velocity_loop.attenuation_at_s_r_db), format!("{:.2}", auto_d.velocity_loop.attenuation_at_s_r_db), format!("{}", paper::ATTENUATION_DB));
+    row(&mut s, "s_p (Hz)", format!("{:.3}", paper_d.velocity_loop.s_p_hz), format!("{:.3}", auto_d.velocity_loop.s_p_hz), format!("{}", paper::S_P_HZ));
+    row(&mut s, "K_v (N s/m)", format!("{:.2}", paper_d.velocity_loop.k_v), format!("{:.2}", auto_d.velocity_loop.k_v), format!("{}", paper::K_V));
+    row(&mut s, "velocity crossover (Hz)", fmt_opt(paper_d.velocity_loop.crossover_hz, 2), fmt_opt(auto_d.velocity_loop.crossover_hz, 2), String::new());
+    row(&mut s, "velocity PM (deg)", fmt_opt(paper_d.velocity_loop.phase_margin_deg, 2), fmt_opt(auto_d.velocity_loop.phase_margin_deg, 2), format!("{}", paper::PM_V_DEG));
+    row(&mut s, "velocity GM (dB)", fmt_opt(paper_d.velocity_loop.gain_margin_db, 2), fmt_opt(auto_d.velocity_loop.gain_margin_db, 2), format!("{}", paper::GM_V_DB));
+    row(&mut s, "velocity bandwidth s_V (Hz)", fmt_opt(paper_d.velocity_loop.bandwidth_hz, 2), fmt_opt(auto_d.velocity_loop.bandwidth_hz, 2), format!("{}", paper::S_V_HZ));
+    row(&mut s, "F_f", paper_d.force_loop.filter.describe(), auto_d.force_loop.filter.describe(), "Butterworth, order 2, 7.1 Hz".into());
+    row(&mut s, "K_f (m/(s N))", format!("{:.4}", paper_d.force_loop.k_f), format!("{:.4}", auto_d.force_loop.k_f), format!("{}", paper::K_F));
+    row(&mut s, "K_F upper limit 2 pi s_V / K_u,max", fmt_opt(paper_d.force_loop.k_f_upper, 3), fmt_opt(auto_d.force_loop.k_f_upper, 3), format!("{}", paper::K_F_UPPER));
+    row(&mut s, "K_f max for margins, continuous", fmt_opt(paper_d.force_loop.k_f_max_for_margins, 4), fmt_opt(auto_d.force_loop.k_f_max_for_margins, 4), String::new());
+    row(&mut s, "K_f max for margins, sampled loop", fmt_opt(paper_d.force_loop.k_f_max_for_margins_discrete, 4), fmt_opt(auto_d.force_loop.k_f_max_for_margins_discrete, 4), String::new());
+    row(&mut s, "force crossover (Hz)", fmt_opt(paper_d.force_loop.crossover_hz, 2), fmt_opt(auto_d.force_loop.crossover_hz, 2), String::new());
+    row(&mut s, "force PM (deg)", fmt_opt(paper_d.force_loop.phase_margin_deg, 2), fmt_opt(auto_d.force_loop.phase_margin_deg, 2), format!("{}", paper::PM_F_DEG));
+    row(&mut s, "force GM (dB)", fmt_opt(paper_d.force_loop.gain_margin_db, 2), fmt_opt(auto_d.force_loop.gain_margin_db, 2), format!("{}", paper::GM_F_DB));
+    row(&mut s, "force bandwidth (Hz)", fmt_opt(paper_d.force_loop.bandwidth_hz, 2), fmt_opt(auto_d.force_loop.bandwidth_hz, 2), format!("{}", paper::BW_F_HZ));
+    row(&mut s, "static error 1/(K_v K_f) (%)", format!("{:.3}", paper_d.static_error_pct), format!("{:.3}", auto_d.static_error_pct), format!("{}", paper::STATIC_ERROR_PCT));
+    row(&mut s, "static error exact (%)", format!("{:.3}", paper_d.static_error_exact_pct), format!("{:.3}", auto_d.static_error_exact_pct), String::new());
+    row(&mut s, "disturbance, transparent (N/(m/s))", format!("{:.3}", paper_d.disturbance_n_per_mps), format!("{:.3}", auto_d.disturbance_n_per_mps), "0.2 N at 0.1 m/s".into());
+    row(&mut s, "disturbance with device viscosity (N/(m/s))", format!("{:.3}", paper_d.disturbance_with_device_viscosity_n_per_mps), format!("{:.3}", auto_d.disturbance_with_device_viscosity_n_per_mps), String::new());
+    row(&mut s, "discrete velocity PM / GM", format!("{} deg / {} dB", fmt_opt(paper_d.discrete.velocity_loop.phase_margin_deg, 2), fmt_opt(paper_d.discrete.velocity_loop.gain_margin_db, 2)), format!("{} deg / {} dB", fmt_opt(auto_d.discrete.velocity_loop.phase_margin_deg, 2), fmt_opt(auto_d.discrete.velocity_loop.gain_margin_db, 2)), String::new());
+    row(&mut s, "discrete force PM / GM", format!("{} deg / {} dB", fmt_opt(paper_d.discrete.force_loop.phase_margin_deg, 2), fmt_opt(paper_d.discrete.force_loop.gain_margin_db, 2)), format!("{} deg / {} dB", fmt_opt(auto_d.discrete.force_loop.phase_margin_deg, 2), fmt_opt(auto_d.discrete.force_loop.gain_margin_db, 2)), String::new());
+    row(&mut s, "K_f at discrete GM = 0 dB", fmt_opt(paper_d.discrete.k_f_critical, 3), fmt_opt(auto_d.discrete.k_f_critical, 3), String::new());
+
+    // Continuous vs discrete.
+    let _ = writeln!(s, "\n## The loop as it runs: continuous and discrete at {} kHz ({} design)\n", 1e-3 / primary.discrete.dt_s, match primary.kind { DesignKind::Paper => "paper", DesignKind::Auto => "auto" });
+    let _ = writeln!(s, "| loop | PM cont. (deg) | PM disc. (deg) | GM cont. (dB) | GM disc. (dB) | crossover cont. (Hz) | crossover disc. (Hz) | stable cont./disc. |\n|---|---|---|---|---|---|---|---|");
+    for (name, c, d) in [
+        ("velocity", &v.margins, &primary.discrete.velocity_loop),
+        ("force", &f.margins, &primary.discrete.force_loop),
+    ] {
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            fmt_opt(c.phase_margin_deg, 2),
+            fmt_opt(d.phase_margin_deg, 2),
+            fmt_opt(c.gain_margin_db, 2),
+            fmt_opt(d.gain_margin_db, 2),
+            fmt_opt(c.crossover_hz, 2),
+            fmt_opt(d.crossover_hz, 2),
+            c.closed_loop_stable,
+            d.closed_loop_stable
+        );
+    }
+    let _ = writeln!(s, "\nAll crossings (continuous): velocity gain crossings (Hz, PM) {:?}; phase crossings (Hz, GM) {:?}; force gain crossings {:?}; phase crossings {:?}.",
+        round_pairs(&v.margins.gain_crossings), round_pairs(&v.margins.phase_crossings),
+        round_pairs(&f.margins.gain_crossings), round_pairs(&f.margins.phase_crossings));
+    let _ = writeln!(s, "Discretisation: {}.", primary.discrete.filter_discretisation.join("; "));
+
+    // Robustness.
+    let _ = writeln!(s, "\n## Robustness over users (Fig. 12; filters and gains of the K_u,max design)\n");
+    let _ = writeln!(s, "| K_u (N/m) | force PM (deg) | force GM (dB) | force bandwidth (Hz) | velocity PM (deg) | stable |\n|---|---|---|---|---|---|");
+    for r in &primary.robustness {
+        let _ = writeln!(
+            s,
+            "| {:.1}{} | {} | {} | {} | {} | {} |",
+            r.k_u,
+            if r.beyond_design_case { " (beyond K_u,max)" } else { "" },
+            fmt_opt(r.phase_margin_deg, 2),
+            fmt_opt(r.gain_margin_db, 2),
+            fmt_opt(r.bandwidth_hz, 2),
+            fmt_opt(r.velocity_phase_margin_deg, 2),
+            r.stable
+        );
+    }
+
+    // Comparison with the paper.
+    let _ = writeln!(s, "\n## Against the paper (paper design)\n");
+    let _ = writeln!(s, "| quantity | model | paper | diff | why they differ |\n|---|---|---|---|---|");
+    for c in paper::compare(paper_d) {
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {} | {} | {} | {} |",
+            c.quantity,
+            c.unit,
+            fmt_opt(c.model, 3),
+            c.paper,
+            rel(c.model, c.paper),
+            c.explanation
+        );
+    }
+    let _ = writeln!(s, "\n## Definitions\n");
+    for d in DEFINITIONS {
+        let _ = writeln!(s, "- {d}");
+    }
+    s
+}
+
+fn round_pairs(v: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    v.iter()
+        .map(|&(a, b)| ((a * 1000.0).round() / 1000.0, (b * 100.0).round() / 100.0))
+        .collect()
+}
+
+fn curve(label: &str, r: &dyn Response, f_hz: &[f64]) -> BodeCurve {
+    let w: Vec<f64> = f_hz.iter().map(|&f| hz_to_rad(f)).collect();
+    let b = bode(r, &w);
+    BodeCurve {
+        label: label.into(),
+        f_hz: f_hz.to_vec(),
+        mag_db: b.mag_db,
+        phase_deg: b.phase_deg,
+    }
+}
+
+fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<String>> {
+    let f_hz = logspace(0.05, 1000.0, 800);
+    let mut files = Vec::new();
+    let (l_v, t_v, l_f) = design_loops(primary)?;
+    let (l_v2, _, l_f2) = design_loops(other)?;
+    let name = |d: &Design| match d.kind {
+        DesignKind::Paper => "paper design",
+        DesignKind::Auto => "auto design",
+    };
+    let path = dir.join("velocity_open_loop.svg");
+    bode_svg(
+        &path,
+        "Velocity open loop L_v = K_v F_V1 F_V2 s X_m/F_m (K_u,max)",
+        &[
+            curve(name(primary), &l_v, &f_hz),
+            curve(name(other), &l_v2, &f_hz),
+        ],
+        &[0.0],
+    )?;
+    files.push("velocity_open_loop.svg".into());
+    let path = dir.join("force_open_loop.svg");
+    bode_svg(
+        &path,
+        "Force open loop L_f (K_u,max)",
+        &[curve(name(primary), &l_f, &f_hz), curve(name(other), &l_f2, &f_hz)],
+        &[0.0],
+    )?;
+    files.push("force_open_loop.svg".into());
+    let t_f = Block::Feedback {
+        forward: Box::new(l_f.clone()),
+        feedback: Box::new(Block::Gain(1.0)),
+        sign: -1.0,
+    };
+    let path = dir.join("closed_loops.svg");
+    bode_svg(
+        &path,
+        "Closed loops: v_m/v_ref (K_u,max) and F_u/F_des",
+        &[curve("v_m/v_ref", &t_v, &f_hz), curve("F_u/F_des", &t_f, &f_hz)],
+        &[-3.0, 0.0],
+    )?;
+    files.push("closed_loops.svg".into());
+    // The plant: exact and asymptotic Eqs. 1 and 2.
+    let plant = Plant::new(primary.plant.device, primary.plant.human.stiffest())?;
+    let path = dir.join("plant.svg");
+    bode_svg(
+        &path,
+        "Plant: X_m/F_m (Eq. 1) and F_u/X_m (Eq. 2), exact and asymptotic",
+        &[
+            curve("X_m/F_m exact", &plant.xm_over_fm()?, &f_hz),
+            curve("X_m/F_m asymptotic", &plant.xm_over_fm_asymptotic()?, &f_hz),
+            curve("F_u/X_m exact", &plant.fu_over_xm()?, &f_hz),
+            curve("F_u/X_m asymptotic", &plant.fu_over_xm_asymptotic()?, &f_hz),
+        ],
+        &[],
+    )?;
+    files.push("plant.svg".into());
+    // Fig. 12: force open loop for several users.
+    let mut curves = Vec::new();
+    for k_u in [10.0, 30.0, 100.0, 200.0] {
+        let (_, _, lf) = design_loops_for_user(primary, k_u)?;
+        curves.push(curve(&format!("K_u = {k_u} N/m"), &lf, &f_hz));
+    }
+    let path = dir.join("force_open_loop_users.svg");
+    bode_svg(&path, "Force open loop for several users (Fig. 12)", &curves, &[0.0])?;
+    files.push("force_open_loop_users.svg".into());
+    let path = dir.join("robustness.svg");
+    xy_svg(
+        &path,
+        "Force-loop margins over users",
+        "K_u (N/m)",
+        "phase margin (deg) / gain margin (dB)",
+        &[
+            Series {
+                label: "phase margin (deg)".into(),
+                points: primary
+                    .robustness
+                    .iter()
+                    .filter_map(|r| r.phase_margin_deg.map(|p| (r.k_u, p)))
+                    .collect(),
+            },
+            Series {
+                label: "gain margin (dB)".into(),
+                points: primary
+                    .robustness
+                    .iter()
+                    .filter_map(|r| r.gain_margin_db.map(|g| (r.k_u, g)))
+                    .collect(),
+            },
+        ],
+        true,
+    )?;
+    files.push("robustness.svg".into());
+    Ok(files)
+}
+
+/// The design's controller on another user.
+fn design_loops_for_user(d: &Design, k_u: f64) -> Result<(Block, Block, Block)> {
+    let mut dd = d.clone();
+    dd.plant.human.k_u_max = k_u;
+    // design_loops uses human.stiffest(): with k_u_max replaced it builds the same
+    // controller (filters and gains are read from the design) around this user.
+    Ok(design_loops(&dd)?)
+}
+
+/// Run `haptex design`.
+pub fn run(a: &DesignArgs) -> Result<()> {
+    let (params, source) = match &a.params {
+        Some(p) => (ParamsFile::load(p)?, format!("file {}", p.display())),
+        None => (ParamsFile::default(), "paper Table 1 (embedded default)".to_string()),
+    };
+    let (k1, k2) = if a.auto {
+        (DesignKind::Auto, DesignKind::Paper)
+    } else {
+        (DesignKind::Paper, DesignKind::Auto)
+    };
+    let search = ranked_filter_search(&params.device, &params.human, &params.design)
+        .context("running the velocity-loop filter search")?;
+    let primary =
+        design_with_search(&params.device, &params.human, &params.design, k1, search.clone())
+            .context("dimensioning the controller")?;
+    let other = design_with_search(&params.device, &params.human, &params.design, k2, search)
+        .context("dimensioning the alternative design")?;
+    let paper_d = if a.auto { &other } else { &primary };
+    let out = Output {
+        design: &primary,
+        parameters_source: source.clone(),
+        paper: paper::values(),
+        comparison: paper::compare(paper_d),
+        definitions: &DEFINITIONS,
+        other_design: &other,
+    };
+    let json = serde_json::to_string_pretty(&out)?;
+    let md = markdown(&primary, &other, &source, a.top);
+    if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let files = write_plots(dir, &primary, &other)?;
+        let mut md_full = md.clone();
+        md_full.push_str("\n## Plots\n\n");
+        for f in &files {
+            md_full.push_str(&format!("![{f}]({f})\n\n"));
+        }
+        write_atomic(&dir.join("report.md"), &md_full)?;
+        write_atomic(&dir.join("design.json"), &json)?;
+        if !a.json {
+            eprintln!(
+                "wrote {}/report.md, design.json and {} plots",
+                dir.display(),
+                files.len()
+            );
+        }
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print!("{md}");
+    }
+    Ok(())
+}
+
+/// Write through a temporary file and rename, so a failed run leaves no half-written file.
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}

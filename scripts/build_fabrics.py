@@ -1291,6 +1291,29 @@ def cmd_selftest(_args) -> int:
     if not any("unknown column 'colour'" in m for m in errs):
         print(f"selftest FAILED: unknown column accepted: {errs}", file=sys.stderr)
         fails += 1
+    # round trip: the example CSV with --estimate gives the library values (MIU aside:
+    # the library holds the corrected source MIU, the CSV leaves it to the class rule)
+    fabs, errs = import_csv(example_csv(), EXAMPLE_CSV, True, None, None)
+    if errs:
+        print(f"selftest FAILED: example CSV rejected: {errs}", file=sys.stderr)
+        fails += 1
+    for fab in fabs:
+        ref = lib[fab["name"]]["params"]
+        for key in PARAM_KEYS:
+            a = {d: float(v) for d, v in ref[key].items() if d in ("value", "warp", "weft")}
+            b = {d: float(v) for d, v in fab["params"][key].items() if d in ("value", "warp", "weft")}
+            if key != "MIU" and (a != b or ref[key]["provenance"] != fab["params"][key]["provenance"]):
+                print(f"selftest FAILED: round trip {fab['name']} {key}: {a} vs {b}", file=sys.stderr)
+                fails += 1
+    # a sparse knit row is completed by the generic and ratio rules
+    sparse = {c: "" for c in CSV_PARAM_COLS}
+    sparse.update({"W": "18.7", "T0": "0.7", "EMT_warp": "40", "EMT_weft": "80", "B_warp": "0.05",
+                   "B_weft": "0.04", "G_warp": "0.6", "G_weft": "0.5"})
+    text = hdr + "\nlab-knit,knit," + ",".join(sparse[c] for c in CSV_PARAM_COLS) + "\n"
+    fabs, errs = import_csv(text, "t.csv", True, "Lab X 2026", "CC BY 4.0")
+    if errs or fabs[0]["params"]["2HB"]["rule"].find("ratio rule") < 0:
+        print(f"selftest FAILED: sparse knit row: {errs}", file=sys.stderr)
+        fails += 1
     print(f"selftest: {fails} failure(s)")
     return 1 if fails else 0
 

@@ -401,12 +401,7 @@ impl RankContext {
     }
 }
 
-fn margin_problems(
-    what: &str,
-    m: &LoopMargins,
-    opts: &DesignOptions,
-    why: &mut Vec<String>,
-) {
+fn margin_problems(what: &str, m: &LoopMargins, opts: &DesignOptions, why: &mut Vec<String>) {
     if !m.closed_loop_stable {
         why.push(format!("the {what} velocity loop is unstable"));
         return;
@@ -434,7 +429,11 @@ fn rank_candidate(
     let l_v = Block::Tf(fv1.scale(k_v))
         .then(Block::Tf(ctx.fv2.clone()))
         .then(ctx.p_v.clone());
-    let fv1_zpk = lowpass(c.filter.family, c.filter.order, hz_to_rad(c.filter.cutoff_hz))?;
+    let fv1_zpk = lowpass(
+        c.filter.family,
+        c.filter.order,
+        hz_to_rad(c.filter.cutoff_hz),
+    )?;
     let samples: Vec<Complex64> = ctx
         .grid
         .iter()
@@ -482,7 +481,11 @@ fn rank_candidate(
         discrete_velocity_gain_margin_db: md.gain_margin_db,
         discrete_velocity_stable: md.closed_loop_stable,
         feasible: why.is_empty(),
-        infeasible_because: if why.is_empty() { None } else { Some(why.join("; ")) },
+        infeasible_because: if why.is_empty() {
+            None
+        } else {
+            Some(why.join("; "))
+        },
     })
 }
 
@@ -496,9 +499,16 @@ pub fn ranked_filter_search(
     human.validate()?;
     opts.validate()?;
     let plant = Plant::new(*device, human.stiffest())?;
-    let raw = filter_search(&opts.search, plant.s_r(), opts.attenuation_db, opts.phi_p_deg)?;
+    let raw = filter_search(
+        &opts.search,
+        plant.s_r(),
+        opts.attenuation_db,
+        opts.phi_p_deg,
+    )?;
     let ctx = RankContext::new(plant, opts)?;
-    raw.into_iter().map(|c| rank_candidate(c, &ctx, opts)).collect()
+    raw.into_iter()
+        .map(|c| rank_candidate(c, &ctx, opts))
+        .collect()
 }
 
 /// The paper's `F_V1` measured against the search's rule.
@@ -622,13 +632,7 @@ fn tf_of(spec: &FilterSpec) -> Result<Tf, DesignError> {
     Ok(lowpass(spec.family, spec.order, hz_to_rad(spec.cutoff_hz))?.to_tf()?)
 }
 
-fn build_loops(
-    plant: &Plant,
-    fv1: &Tf,
-    fv2: &Tf,
-    ff: &Tf,
-    k_v: f64,
-) -> Result<Loops, DesignError> {
+fn build_loops(plant: &Plant, fv1: &Tf, fv2: &Tf, ff: &Tf, k_v: f64) -> Result<Loops, DesignError> {
     let p_v = Block::Tf(plant.vm_over_fm()?);
     let c = Block::Tf(fv1.scale(k_v));
     let fb = Block::Tf(fv2.clone()).then(p_v.clone());
@@ -792,15 +796,14 @@ pub fn design_with_search(
     };
     let fv1 = tf_of(&fv1_spec)?;
     let fv1_grid = logspace(hz_to_rad(0.01), hz_to_rad(5000.0), 2001);
-    let s_p = haptex_lti::freq::frequency_of_lag(&fv1, opts.phi_p_deg, &fv1_grid).ok_or_else(
-        || {
+    let s_p =
+        haptex_lti::freq::frequency_of_lag(&fv1, opts.phi_p_deg, &fv1_grid).ok_or_else(|| {
             DesignError::Infeasible(format!(
                 "F_V1 ({}) never reaches the allowed lag of {} degrees",
                 fv1_spec.describe(),
                 opts.phi_p_deg
             ))
-        },
-    )?;
+        })?;
     let k_v = plant.m_tot() * s_p;
     let att = |f: &Tf| -20.0 * f.freq(s_r).norm().log10();
 
@@ -831,7 +834,11 @@ pub fn design_with_search(
     };
 
     // ---- Force filter at s_u',max.
-    let ff_spec = FilterSpec::new(Family::Butterworth, opts.ff_order, rad_to_hz(plant.s_u_prime()));
+    let ff_spec = FilterSpec::new(
+        Family::Butterworth,
+        opts.ff_order,
+        rad_to_hz(plant.s_u_prime()),
+    );
     let ff = tf_of(&ff_spec)?;
 
     // ---- Loops of the design case.
@@ -895,7 +902,9 @@ pub fn design_with_search(
         .iter()
         .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
         .filter(|k| *k > k_f)
-        .fold(None, |acc: Option<f64>, k| Some(acc.map_or(k, |a| a.min(k))));
+        .fold(None, |acc: Option<f64>, k| {
+            Some(acc.map_or(k, |a| a.min(k)))
+        });
 
     // ---- Static error and disturbance.
     let lf0 = at_dc(&l_f).re;
@@ -998,7 +1007,13 @@ fn tustin_prewarp(cutoff_hz: f64, dt: f64) -> Option<f64> {
 }
 
 /// Discretise a filter by Tustin, prewarped at its cut-off when that lies below 0.9·Nyquist.
-fn tustin_filter(tf: &Tf, cutoff_hz: f64, dt: f64, name: &str, notes: &mut Vec<String>) -> Result<Tf, DesignError> {
+fn tustin_filter(
+    tf: &Tf,
+    cutoff_hz: f64,
+    dt: f64,
+    name: &str,
+    notes: &mut Vec<String>,
+) -> Result<Tf, DesignError> {
     let nyq = 0.5 / dt;
     let prewarp = if cutoff_hz < 0.9 * nyq {
         notes.push(format!("{name}: Tustin prewarped at {cutoff_hz:.3} Hz"));
@@ -1009,7 +1024,13 @@ fn tustin_filter(tf: &Tf, cutoff_hz: f64, dt: f64, name: &str, notes: &mut Vec<S
         ));
         None
     };
-    Ok(c2d(tf, dt, Method::Tustin { prewarp_rad_s: prewarp })?)
+    Ok(c2d(
+        tf,
+        dt,
+        Method::Tustin {
+            prewarp_rad_s: prewarp,
+        },
+    )?)
 }
 
 /// The sampled loops of one plant: `L_vd` and `L_fd` for `K_f = 1`.
@@ -1032,7 +1053,13 @@ fn discrete_blocks(
     dt: f64,
 ) -> Result<DiscreteBlocks, DesignError> {
     let mut notes = Vec::new();
-    let fv1 = tustin_filter(&tf_of(fv1_spec)?, fv1_spec.cutoff_hz, dt, "F_V1", &mut notes)?;
+    let fv1 = tustin_filter(
+        &tf_of(fv1_spec)?,
+        fv1_spec.cutoff_hz,
+        dt,
+        "F_V1",
+        &mut notes,
+    )?;
     let fv2c = first_order_lowpass(hz_to_rad(fv2_cutoff_hz))?.to_tf()?;
     let fv2 = tustin_filter(&fv2c, fv2_cutoff_hz, dt, "F_V2", &mut notes)?;
     let ff = tustin_filter(&tf_of(ff_spec)?, ff_spec.cutoff_hz, dt, "F_f", &mut notes)?;
@@ -1078,7 +1105,9 @@ pub fn discrete_loops(
         .iter()
         .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
         .filter(|k| *k > k_f)
-        .fold(None, |acc: Option<f64>, k| Some(acc.map_or(k, |a| a.min(k))));
+        .fold(None, |acc: Option<f64>, k| {
+            Some(acc.map_or(k, |a| a.min(k)))
+        });
     let force_bandwidth_hz = closed_bandwidth(&l_fd, &grid)?;
     Ok(DiscreteLoops {
         dt_s: dt,

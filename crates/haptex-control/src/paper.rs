@@ -122,7 +122,13 @@ pub struct Comparison {
     pub explanation: String,
 }
 
-fn row(quantity: &str, unit: &'static str, model: Option<f64>, paper: f64, why: String) -> Comparison {
+fn row(
+    quantity: &str,
+    unit: &'static str,
+    model: Option<f64>,
+    paper: f64,
+    why: String,
+) -> Comparison {
     let rel = model.map(|m| (m - paper) / paper);
     let explanation = match rel {
         Some(r) if r.abs() <= 0.02 => String::new(),
@@ -143,7 +149,8 @@ pub fn compare(d: &Design) -> Vec<Comparison> {
     let v = &d.velocity_loop;
     let f = &d.force_loop;
     let pc = &v.paper_filter_check;
-    let rounding = "the paper rounds; the model computes from Table 1 masses and stiffnesses".to_string();
+    let rounding =
+        "the paper rounds; the model computes from Table 1 masses and stiffnesses".to_string();
     vec![
         row("s_u", "Hz", Some(d.plant.s_u_hz), S_U_HZ, rounding.clone()),
         row("s_g", "Hz", Some(d.plant.s_g_hz), S_G_HZ, rounding.clone()),

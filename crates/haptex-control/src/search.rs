@@ -61,7 +61,10 @@ impl FilterSpec {
                 format!("elliptic ({ripple_db} dB ripple, {stop_db} dB stop band)")
             }
         };
-        format!("{fam}, order {}, cut-off {:.2} Hz", self.order, self.cutoff_hz)
+        format!(
+            "{fam}, order {}, cut-off {:.2} Hz",
+            self.order, self.cutoff_hz
+        )
     }
 }
 
@@ -208,7 +211,11 @@ mod tests {
         )
         .expect("ok")
         .expect("candidate");
-        assert!((c.filter.cutoff_hz - 59.6).abs() < 1.5, "{}", c.filter.cutoff_hz);
+        assert!(
+            (c.filter.cutoff_hz - 59.6).abs() < 1.5,
+            "{}",
+            c.filter.cutoff_hz
+        );
         // Its lag reaches 60° at 0.4675 of the cut-off (27.86 Hz at 59.6 Hz).
         let ratio = c.s_p_hz / c.filter.cutoff_hz;
         assert!((ratio - 27.86 / 59.6).abs() < 0.002, "{ratio}");

@@ -14,7 +14,8 @@ fn f(v: &Value, path: &str) -> f64 {
     for k in path.split('.') {
         cur = &cur[k];
     }
-    cur.as_f64().unwrap_or_else(|| panic!("fixture key {path} missing"))
+    cur.as_f64()
+        .unwrap_or_else(|| panic!("fixture key {path} missing"))
 }
 
 fn close(what: &str, got: f64, want: f64, tol: f64) {
@@ -41,7 +42,12 @@ fn plant_frequencies_match() {
     close("s_u", d.plant.s_u_hz, f(&pc, "plant.s_u_hz"), 1e-12);
     close("s_g", d.plant.s_g_hz, f(&pc, "plant.s_g_hz"), 1e-12);
     close("s_r", d.plant.s_r_hz, f(&pc, "plant.s_r_hz"), 1e-12);
-    close("s_u'", d.plant.s_u_prime_hz, f(&pc, "plant.s_u_prime_hz"), 1e-12);
+    close(
+        "s_u'",
+        d.plant.s_u_prime_hz,
+        f(&pc, "plant.s_u_prime_hz"),
+        1e-12,
+    );
 }
 
 #[test]
@@ -51,10 +57,30 @@ fn velocity_loop_matches() {
     let v = &d.velocity_loop;
     close("s_p", v.s_p_hz, f(&pc, "velocity_loop.s_p_hz"), 1e-9);
     close("K_v", v.k_v, f(&pc, "velocity_loop.k_v"), 1e-9);
-    close("PM_v", v.phase_margin_deg.expect("pm"), f(&pc, "velocity_loop.pm_deg"), 1e-7);
-    close("GM_v", v.gain_margin_db.expect("gm"), f(&pc, "velocity_loop.gm_db"), 1e-7);
-    close("crossover_v", v.crossover_hz.expect("wc"), f(&pc, "velocity_loop.crossover_hz"), 1e-7);
-    close("s_V", v.bandwidth_hz.expect("bw"), f(&pc, "velocity_loop.bandwidth_free_hz"), 1e-6);
+    close(
+        "PM_v",
+        v.phase_margin_deg.expect("pm"),
+        f(&pc, "velocity_loop.pm_deg"),
+        1e-7,
+    );
+    close(
+        "GM_v",
+        v.gain_margin_db.expect("gm"),
+        f(&pc, "velocity_loop.gm_db"),
+        1e-7,
+    );
+    close(
+        "crossover_v",
+        v.crossover_hz.expect("wc"),
+        f(&pc, "velocity_loop.crossover_hz"),
+        1e-7,
+    );
+    close(
+        "s_V",
+        v.bandwidth_hz.expect("bw"),
+        f(&pc, "velocity_loop.bandwidth_free_hz"),
+        1e-6,
+    );
     close(
         "|F_V1(s_r)|",
         -v.attenuation_at_s_r_db,
@@ -68,11 +94,36 @@ fn force_loop_matches() {
     let d = paper_design();
     let pc = fixture();
     let fl = &d.force_loop;
-    close("PM_f", fl.phase_margin_deg.expect("pm"), f(&pc, "force_loop.pm_deg"), 1e-7);
-    close("GM_f", fl.gain_margin_db.expect("gm"), f(&pc, "force_loop.gm_db"), 1e-7);
-    close("crossover_f", fl.crossover_hz.expect("wc"), f(&pc, "force_loop.crossover_hz"), 1e-7);
-    close("BW_f", fl.bandwidth_hz.expect("bw"), f(&pc, "force_loop.bandwidth_hz"), 1e-6);
-    close("static error", d.static_error_exact_pct, f(&pc, "force_loop.static_error_pct"), 1e-9);
+    close(
+        "PM_f",
+        fl.phase_margin_deg.expect("pm"),
+        f(&pc, "force_loop.pm_deg"),
+        1e-7,
+    );
+    close(
+        "GM_f",
+        fl.gain_margin_db.expect("gm"),
+        f(&pc, "force_loop.gm_db"),
+        1e-7,
+    );
+    close(
+        "crossover_f",
+        fl.crossover_hz.expect("wc"),
+        f(&pc, "force_loop.crossover_hz"),
+        1e-7,
+    );
+    close(
+        "BW_f",
+        fl.bandwidth_hz.expect("bw"),
+        f(&pc, "force_loop.bandwidth_hz"),
+        1e-6,
+    );
+    close(
+        "static error",
+        d.static_error_exact_pct,
+        f(&pc, "force_loop.static_error_pct"),
+        1e-9,
+    );
 }
 
 #[test]
@@ -83,10 +134,30 @@ fn discrete_loops_match() {
     let var = "discrete.variant_f_v2d_tustin_no_prewarp";
     let dv = &d.discrete.velocity_loop;
     let df = &d.discrete.force_loop;
-    close("PM_vd", dv.phase_margin_deg.expect("pm"), f(&pc, &format!("{var}.velocity_loop.refined.pm_deg")), 1e-6);
-    close("GM_vd", dv.gain_margin_db.expect("gm"), f(&pc, &format!("{var}.velocity_loop.refined.gm_db")), 1e-6);
-    close("PM_fd", df.phase_margin_deg.expect("pm"), f(&pc, &format!("{var}.force_loop.refined.pm_deg")), 1e-6);
-    close("GM_fd", df.gain_margin_db.expect("gm"), f(&pc, &format!("{var}.force_loop.refined.gm_db")), 1e-6);
+    close(
+        "PM_vd",
+        dv.phase_margin_deg.expect("pm"),
+        f(&pc, &format!("{var}.velocity_loop.refined.pm_deg")),
+        1e-6,
+    );
+    close(
+        "GM_vd",
+        dv.gain_margin_db.expect("gm"),
+        f(&pc, &format!("{var}.velocity_loop.refined.gm_db")),
+        1e-6,
+    );
+    close(
+        "PM_fd",
+        df.phase_margin_deg.expect("pm"),
+        f(&pc, &format!("{var}.force_loop.refined.pm_deg")),
+        1e-6,
+    );
+    close(
+        "GM_fd",
+        df.gain_margin_db.expect("gm"),
+        f(&pc, &format!("{var}.force_loop.refined.gm_db")),
+        1e-6,
+    );
 }
 
 #[test]
@@ -104,11 +175,30 @@ fn robustness_matches_at_fixture_users() {
             ..DesignOptions::default()
         };
         let d = design(&dev, &human, &opts, DesignKind::Paper).expect("design");
-        let r = if k_u <= human.k_u_max { &d.robustness[0] } else { &d.robustness[1] };
+        let r = if k_u <= human.k_u_max {
+            &d.robustness[0]
+        } else {
+            &d.robustness[1]
+        };
         close("k_u", r.k_u, k_u, 1e-12);
-        close("PM", r.phase_margin_deg.expect("pm"), p["pm_deg"].as_f64().expect("pm"), 1e-6);
-        close("GM", r.gain_margin_db.expect("gm"), p["gm_db"].as_f64().expect("gm"), 1e-6);
-        close("BW", r.bandwidth_hz.expect("bw"), p["bandwidth_hz"].as_f64().expect("bw"), 1e-5);
+        close(
+            "PM",
+            r.phase_margin_deg.expect("pm"),
+            p["pm_deg"].as_f64().expect("pm"),
+            1e-6,
+        );
+        close(
+            "GM",
+            r.gain_margin_db.expect("gm"),
+            p["gm_db"].as_f64().expect("gm"),
+            1e-6,
+        );
+        close(
+            "BW",
+            r.bandwidth_hz.expect("bw"),
+            p["bandwidth_hz"].as_f64().expect("bw"),
+            1e-5,
+        );
     }
 }
 
@@ -128,7 +218,11 @@ fn discrete_building_blocks_match() {
         let off = want.len() - got.len();
         let scale = want.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         for (i, g) in got.iter().enumerate() {
-            assert!((g - want[i + off]).abs() <= 1e-9 * scale, "{name}[{i}]: {g} vs {}", want[i + off]);
+            assert!(
+                (g - want[i + off]).abs() <= 1e-9 * scale,
+                "{name}[{i}]: {g} vs {}",
+                want[i + off]
+            );
         }
     };
     let p_fd = c2d(&plant.fu_over_fm().expect("tf"), 1e-3, Method::Zoh).expect("zoh");
@@ -140,7 +234,14 @@ fn discrete_building_blocks_match() {
         .expect("ff")
         .to_tf()
         .expect("tf");
-    let ffd = c2d(&ff, 1e-3, Method::Tustin { prewarp_rad_s: Some(plant.s_u_prime()) }).expect("c2d");
+    let ffd = c2d(
+        &ff,
+        1e-3,
+        Method::Tustin {
+            prewarp_rad_s: Some(plant.s_u_prime()),
+        },
+    )
+    .expect("c2d");
     cmp("f_fd num", ffd.num().coeffs(), "f_fd_num");
     cmp("f_fd den", ffd.den().coeffs(), "f_fd_den");
     let _ = hz_to_rad(1.0);

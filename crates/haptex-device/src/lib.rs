@@ -343,8 +343,12 @@ impl Plant {
     pub fn fu_over_xm_asymptotic(&self) -> Result<Tf, ParamError> {
         positive("finger.k_u", self.finger.k_u)?;
         let (sup, sg) = (self.s_u_prime(), self.s_g());
-        let num = Poly::new(vec![1.0 / (sup * sup), self.s_cu_prime() / (sup * sup), 1.0])
-            .scale(self.finger.k_u);
+        let num = Poly::new(vec![
+            1.0 / (sup * sup),
+            self.s_cu_prime() / (sup * sup),
+            1.0,
+        ])
+        .scale(self.finger.k_u);
         let den = Poly::new(vec![1.0 / (sg * sg), self.s_cg() / (sg * sg), 1.0]);
         Ok(Tf::from_polys(num, den, None)?)
     }
@@ -421,6 +425,11 @@ mod tests {
         assert!(e.to_string().contains("device.m_m"), "{e}");
         let mut h = HumanParams::TABLE1;
         h.k_u_max = 0.0;
-        assert!(h.validate().expect_err("zero stiffness").to_string().contains("human.k_u_max"));
+        assert!(
+            h.validate()
+                .expect_err("zero stiffness")
+                .to_string()
+                .contains("human.k_u_max")
+        );
     }
 }

@@ -6,7 +6,15 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let f = filters::lowpass(Family::Chebyshev1 { ripple_db: 1.0 }, 3, hz_to_rad(59.6))
         .and_then(|z| z.to_tf())
-        .and_then(|t| c2d(&t, 1e-3, Method::Tustin { prewarp_rad_s: Some(hz_to_rad(59.6)) }))
+        .and_then(|t| {
+            c2d(
+                &t,
+                1e-3,
+                Method::Tustin {
+                    prewarp_rad_s: Some(hz_to_rad(59.6)),
+                },
+            )
+        })
         .expect("filter design");
     let mut sos = SosFilter::from_tf(&f).expect("sos");
     let mut x = 0.0_f64;

@@ -118,7 +118,8 @@ fn tustin_poly(tf: &Tf, dt: f64, prewarp: Option<f64>) -> Result<Tf> {
             if a == 0.0 {
                 continue;
             }
-            let term = (&zm1.powi(k as u32) * &zp1.powi((n - k) as u32)).scale(a * c.powi(k as i32));
+            let term =
+                (&zm1.powi(k as u32) * &zp1.powi((n - k) as u32)).scale(a * c.powi(k as i32));
             acc = &acc + &term;
         }
         acc

@@ -167,7 +167,7 @@ pub fn prototype(family: Family, order: usize) -> Result<Zpk> {
                 .map(|&m| -(Complex64::new(mu, PI * m / (2.0 * nf))).sinh())
                 .collect();
             let mut k = prod_neg(&p).re;
-            if n % 2 == 0 {
+            if n.is_multiple_of(2) {
                 k /= (1.0 + eps * eps).sqrt();
             }
             Zpk::new(vec![], p, k, None)
@@ -291,7 +291,7 @@ fn elliptic_prototype(n: usize, rp: f64, rs: f64) -> Zpk {
         }
     }
     let mut k = (prod_neg(&poles) / prod_neg(&zeros)).re;
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         k /= (1.0 + eps_sq).sqrt();
     }
     Zpk::new(zeros, poles, k, None)

@@ -469,6 +469,19 @@ pub fn frequency_of_attenuation<R: Response + ?Sized>(
     bandwidth_below(r, 1.0, atten_db, grid)
 }
 
+impl Response for crate::tf::Block {
+    fn response(&self, w: f64) -> Complex64 {
+        let x = match self.dt() {
+            None => Complex64::new(0.0, w),
+            Some(t) => Complex64::from_polar(1.0, w * t),
+        };
+        self.eval(x)
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.dt()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -493,18 +506,5 @@ mod tests {
         let b = bode(&g, &w);
         let last = *b.phase_deg.last().expect("phase");
         assert!((last + 180.0).abs() < 1.0, "{last}");
-    }
-}
-
-impl Response for crate::tf::Block {
-    fn response(&self, w: f64) -> Complex64 {
-        let x = match self.dt() {
-            None => Complex64::new(0.0, w),
-            Some(t) => Complex64::from_polar(1.0, w * t),
-        };
-        self.eval(x)
-    }
-    fn sample_time(&self) -> Option<f64> {
-        self.dt()
     }
 }

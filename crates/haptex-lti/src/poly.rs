@@ -422,6 +422,9 @@ mod tests {
     #[test]
     fn nan_is_an_error() {
         let p = Poly::new(vec![1.0, f64::NAN, 1.0]);
-        assert!(matches!(p.roots(), Err(LtiError::NonFinite { index: 1, .. })));
+        assert!(matches!(
+            p.roots(),
+            Err(LtiError::NonFinite { index: 1, .. })
+        ));
     }
 }

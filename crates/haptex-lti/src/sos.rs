@@ -35,7 +35,12 @@ fn group_roots(roots: &[Complex64]) -> Vec<Vec<Complex64>> {
     let mut real: Vec<f64> = roots.iter().filter(|r| r.im == 0.0).map(|r| r.re).collect();
     real.sort_by(|a, b| a.total_cmp(b));
     // Closest to the unit circle last, as is usual for numerical robustness.
-    complex.sort_by(|a, b| (1.0 - a.norm()).abs().total_cmp(&(1.0 - b.norm()).abs()).reverse());
+    complex.sort_by(|a, b| {
+        (1.0 - a.norm())
+            .abs()
+            .total_cmp(&(1.0 - b.norm()).abs())
+            .reverse()
+    });
     let mut groups: Vec<Vec<Complex64>> = complex.iter().map(|c| vec![*c, c.conj()]).collect();
     for ch in real.chunks(2) {
         groups.push(ch.iter().map(|&x| Complex64::new(x, 0.0)).collect());
@@ -171,7 +176,11 @@ impl SosFilter {
                 return Err(LtiError::NonFinite {
                     what: "second-order section",
                     index: i,
-                    value: r.iter().copied().find(|x| !x.is_finite()).unwrap_or(f64::NAN),
+                    value: r
+                        .iter()
+                        .copied()
+                        .find(|x| !x.is_finite())
+                        .unwrap_or(f64::NAN),
                 });
             }
             if r[3] == 0.0 {
@@ -238,11 +247,13 @@ impl SosFilter {
     /// Response at `z = e^{jωT}` of the cascade (for checks).
     pub fn freq_z(&self, z: Complex64) -> Complex64 {
         let zi = 1.0 / z;
-        self.sections.iter().fold(Complex64::new(1.0, 0.0), |acc, s| {
-            let n = s.b[0] + s.b[1] * zi + s.b[2] * zi * zi;
-            let d = 1.0 + s.a[0] * zi + s.a[1] * zi * zi;
-            acc * n / d
-        })
+        self.sections
+            .iter()
+            .fold(Complex64::new(1.0, 0.0), |acc, s| {
+                let n = s.b[0] + s.b[1] * zi + s.b[2] * zi * zi;
+                let d = 1.0 + s.a[0] * zi + s.a[1] * zi * zi;
+                acc * n / d
+            })
     }
 }
 
@@ -254,11 +265,22 @@ mod tests {
 
     #[test]
     fn cascade_equals_transfer_function() {
-        let f = lowpass(Family::Chebyshev1 { ripple_db: 1.0 }, 3, 2.0 * 59.6 * std::f64::consts::PI)
-            .expect("design")
-            .to_tf()
-            .expect("tf");
-        let d = c2d(&f, 1e-3, Method::Tustin { prewarp_rad_s: None }).expect("c2d");
+        let f = lowpass(
+            Family::Chebyshev1 { ripple_db: 1.0 },
+            3,
+            2.0 * 59.6 * std::f64::consts::PI,
+        )
+        .expect("design")
+        .to_tf()
+        .expect("tf");
+        let d = c2d(
+            &f,
+            1e-3,
+            Method::Tustin {
+                prewarp_rad_s: None,
+            },
+        )
+        .expect("c2d");
         let sos = SosFilter::from_tf(&d).expect("sos");
         for &w in &[1.0, 100.0, 1000.0, 3000.0] {
             let z = Complex64::from_polar(1.0, w * 1e-3);
@@ -268,7 +290,10 @@ mod tests {
 
     #[test]
     fn reset_to_gives_steady_state() {
-        let f = lowpass(Family::Butterworth, 4, 100.0).expect("design").to_tf().expect("tf");
+        let f = lowpass(Family::Butterworth, 4, 100.0)
+            .expect("design")
+            .to_tf()
+            .expect("tf");
         let d = c2d(&f, 1e-3, Method::Zoh).expect("c2d");
         let mut sos = SosFilter::from_tf(&d).expect("sos");
         sos.reset_to(2.0);

@@ -328,42 +328,6 @@ impl Zpk {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn feedback_of_integrator() {
-        // 1/s in unity negative feedback is 1/(s+1).
-        let g = Tf::new(vec![1.0], vec![1.0, 0.0]).expect("tf");
-        let t = g.unity_feedback().expect("fb");
-        assert_eq!(t.num().coeffs(), &[1.0]);
-        assert_eq!(t.den().coeffs(), &[1.0, 1.0]);
-        assert_eq!(g.dc_gain(), f64::INFINITY);
-    }
-
-    #[test]
-    fn mixing_domains_is_an_error() {
-        let g = Tf::new(vec![1.0], vec![1.0, 1.0]).expect("tf");
-        let h = Tf::discrete(vec![1.0], vec![1.0, -0.5], 0.1).expect("tf");
-        assert!(matches!(
-            g.series(&h),
-            Err(LtiError::SampleTimeMismatch { .. })
-        ));
-        assert!(Tf::new(vec![1.0], vec![0.0]).is_err());
-        assert!(Tf::discrete(vec![1.0], vec![1.0], -1.0).is_err());
-        assert!(Tf::new(vec![f64::NAN], vec![1.0]).is_err());
-    }
-
-    #[test]
-    fn minreal_cancels() {
-        let g = Tf::new(vec![1.0, 1.0], vec![1.0, 3.0, 2.0]).expect("tf");
-        let r = g.minreal(1e-8).expect("minreal");
-        assert_eq!(r.den().degree(), 1);
-        assert!((r.den().coeffs()[1] - 2.0).abs() < 1e-12);
-    }
-}
-
 /// A block diagram evaluated point by point: the response of an interconnection is
 /// computed from the responses of its parts, never from the expanded polynomials. For
 /// high-order sampled loops (roots clustered near `z = 1`) this keeps full precision where
@@ -393,7 +357,9 @@ impl Block {
         match self {
             Block::Tf(t) => t.eval(x),
             Block::Gain(k) => Complex64::new(*k, 0.0),
-            Block::Series(v) => v.iter().fold(Complex64::new(1.0, 0.0), |a, b| a * b.eval(x)),
+            Block::Series(v) => v
+                .iter()
+                .fold(Complex64::new(1.0, 0.0), |a, b| a * b.eval(x)),
             Block::Feedback {
                 forward,
                 feedback,
@@ -429,8 +395,12 @@ impl Block {
                     acc = Some(match acc {
                         None => t,
                         Some(a) => match (a.dt(), t.dt()) {
-                            (Some(_), None) if t.den().degree() == 0 => a.series(&t.with_dt(a.dt()))?,
-                            (None, Some(_)) if a.den().degree() == 0 => a.with_dt(t.dt()).series(&t)?,
+                            (Some(_), None) if t.den().degree() == 0 => {
+                                a.series(&t.with_dt(a.dt()))?
+                            }
+                            (None, Some(_)) if a.den().degree() == 0 => {
+                                a.with_dt(t.dt()).series(&t)?
+                            }
                             _ => a.series(&t)?,
                         },
                     });
@@ -460,5 +430,41 @@ impl Block {
 impl From<Tf> for Block {
     fn from(t: Tf) -> Self {
         Block::Tf(t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feedback_of_integrator() {
+        // 1/s in unity negative feedback is 1/(s+1).
+        let g = Tf::new(vec![1.0], vec![1.0, 0.0]).expect("tf");
+        let t = g.unity_feedback().expect("fb");
+        assert_eq!(t.num().coeffs(), &[1.0]);
+        assert_eq!(t.den().coeffs(), &[1.0, 1.0]);
+        assert_eq!(g.dc_gain(), f64::INFINITY);
+    }
+
+    #[test]
+    fn mixing_domains_is_an_error() {
+        let g = Tf::new(vec![1.0], vec![1.0, 1.0]).expect("tf");
+        let h = Tf::discrete(vec![1.0], vec![1.0, -0.5], 0.1).expect("tf");
+        assert!(matches!(
+            g.series(&h),
+            Err(LtiError::SampleTimeMismatch { .. })
+        ));
+        assert!(Tf::new(vec![1.0], vec![0.0]).is_err());
+        assert!(Tf::discrete(vec![1.0], vec![1.0], -1.0).is_err());
+        assert!(Tf::new(vec![f64::NAN], vec![1.0]).is_err());
+    }
+
+    #[test]
+    fn minreal_cancels() {
+        let g = Tf::new(vec![1.0, 1.0], vec![1.0, 3.0, 2.0]).expect("tf");
+        let r = g.minreal(1e-8).expect("minreal");
+        assert_eq!(r.den().degree(), 1);
+        assert!((r.den().coeffs()[1] - 2.0).abs() < 1e-12);
     }
 }

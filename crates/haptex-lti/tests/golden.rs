@@ -111,10 +111,26 @@ fn filter_designs_match_scipy() {
         assert!(pe < 1e-9, "{label}: poles off by {pe}");
         let ze = root_error(&z.zeros, &complex(&c["z_re"], &c["z_im"]));
         assert!(ze < 1e-9, "{label}: zeros off by {ze}");
-        close(&format!("{label} gain"), z.gain, c["k"].as_f64().expect("k"), 1e-9, 0.0);
+        close(
+            &format!("{label} gain"),
+            z.gain,
+            c["k"].as_f64().expect("k"),
+            1e-9,
+            0.0,
+        );
         let tf = z.to_tf().expect("tf");
-        coeffs_close(&format!("{label} b"), tf.num().coeffs(), &nums(&c["b"]), 1e-9);
-        coeffs_close(&format!("{label} a"), tf.den().coeffs(), &nums(&c["a"]), 1e-9);
+        coeffs_close(
+            &format!("{label} b"),
+            tf.num().coeffs(),
+            &nums(&c["b"]),
+            1e-9,
+        );
+        coeffs_close(
+            &format!("{label} a"),
+            tf.den().coeffs(),
+            &nums(&c["a"]),
+            1e-9,
+        );
         // Frequency response, with our continuous phase against the factor-wise reference
         // where numpy's unwrap is known to skip a turn.
         let w = nums(&c["w"]);
@@ -127,9 +143,21 @@ fn filter_designs_match_scipy() {
         };
         for i in 0..w.len() {
             if mag[i] > -250.0 {
-                close(&format!("{label} |H| at {}", w[i]), b.mag_db[i], mag[i], 1e-7, 1e-7);
+                close(
+                    &format!("{label} |H| at {}", w[i]),
+                    b.mag_db[i],
+                    mag[i],
+                    1e-7,
+                    1e-7,
+                );
             }
-            close(&format!("{label} phase at {}", w[i]), b.phase_deg[i], phase[i], 1e-7, 1e-6);
+            close(
+                &format!("{label} phase at {}", w[i]),
+                b.phase_deg[i],
+                phase[i],
+                1e-7,
+                1e-6,
+            );
         }
     }
 }
@@ -165,26 +193,60 @@ fn transfer_function_algebra_matches_python_control() {
         let g1 = tf_from(&c["g1"]);
         let g2 = tf_from(&c["g2"]);
         let check = |what: &str, got: Tf, want: &Value| {
-            coeffs_close(&format!("{name} {what} num"), got.num().coeffs(), &nums(&want["num"]), 1e-12);
-            coeffs_close(&format!("{name} {what} den"), got.den().coeffs(), &nums(&want["den"]), 1e-12);
+            coeffs_close(
+                &format!("{name} {what} num"),
+                got.num().coeffs(),
+                &nums(&want["num"]),
+                1e-12,
+            );
+            coeffs_close(
+                &format!("{name} {what} den"),
+                got.den().coeffs(),
+                &nums(&want["den"]),
+                1e-12,
+            );
         };
         check("series", g1.series(&g2).expect("series"), &c["series"]);
-        check("parallel", g1.parallel(&g2).expect("parallel"), &c["parallel"]);
-        check("feedback-", g1.feedback(&g2, -1.0).expect("fb"), &c["feedback_neg"]);
-        check("feedback+", g1.feedback(&g2, 1.0).expect("fb"), &c["feedback_pos"]);
-        let pe = root_error(&g1.poles().expect("poles"), &complex(&c["g1_poles_re"], &c["g1_poles_im"]));
+        check(
+            "parallel",
+            g1.parallel(&g2).expect("parallel"),
+            &c["parallel"],
+        );
+        check(
+            "feedback-",
+            g1.feedback(&g2, -1.0).expect("fb"),
+            &c["feedback_neg"],
+        );
+        check(
+            "feedback+",
+            g1.feedback(&g2, 1.0).expect("fb"),
+            &c["feedback_pos"],
+        );
+        let pe = root_error(
+            &g1.poles().expect("poles"),
+            &complex(&c["g1_poles_re"], &c["g1_poles_im"]),
+        );
         assert!(pe < 1e-9, "{name} poles {pe}");
-        let ze = root_error(&g1.zeros().expect("zeros"), &complex(&c["g1_zeros_re"], &c["g1_zeros_im"]));
+        let ze = root_error(
+            &g1.zeros().expect("zeros"),
+            &complex(&c["g1_zeros_re"], &c["g1_zeros_im"]),
+        );
         assert!(ze < 1e-9, "{name} zeros {ze}");
         match opt(&c["g1_dcgain"]) {
             Some(k) => close(&format!("{name} dc"), g1.dc_gain(), k, 1e-12, 1e-15),
-            None => assert!(g1.dc_gain().is_infinite(), "{name}: DC gain should be infinite"),
+            None => assert!(
+                g1.dc_gain().is_infinite(),
+                "{name}: DC gain should be infinite"
+            ),
         }
         let w = nums(&c["w"]);
         let want = complex(&c["g1_resp_re"], &c["g1_resp_im"]);
         for (wi, r) in w.iter().zip(&want) {
             let g = g1.freq(*wi);
-            assert!((g - r).norm() <= 1e-10 * r.norm().max(1e-12), "{name} G(j{wi}) = {g} vs {r}");
+            assert!(
+                (g - r).norm() <= 1e-10 * r.norm().max(1e-12),
+                "{name} G(j{wi}) = {g} vs {r}"
+            );
         }
     }
 }
@@ -200,17 +262,48 @@ fn margins_match_python_control() {
         let m = margins(&l).expect("margins");
         match opt(&c["gm_db"]) {
             Some(g) => {
-                close(&format!("{name} GM"), m.gain_margin_db.expect("gm"), g, 1e-7, 1e-7);
-                close(&format!("{name} w_pc"), m.phase_crossover_rad_s.expect("w"), c["wcg"].as_f64().expect("wcg"), 1e-7, 0.0);
+                close(
+                    &format!("{name} GM"),
+                    m.gain_margin_db.expect("gm"),
+                    g,
+                    1e-7,
+                    1e-7,
+                );
+                close(
+                    &format!("{name} w_pc"),
+                    m.phase_crossover_rad_s.expect("w"),
+                    c["wcg"].as_f64().expect("wcg"),
+                    1e-7,
+                    0.0,
+                );
             }
-            None => assert!(m.gain_margin_db.is_none(), "{name}: GM should be infinite, got {:?}", m.gain_margin_db),
+            None => assert!(
+                m.gain_margin_db.is_none(),
+                "{name}: GM should be infinite, got {:?}",
+                m.gain_margin_db
+            ),
         }
         match opt(&c["pm_deg"]) {
             Some(p) => {
-                close(&format!("{name} PM"), m.phase_margin_deg.expect("pm"), p, 1e-7, 1e-7);
-                close(&format!("{name} w_gc"), m.gain_crossover_rad_s.expect("w"), c["wcp"].as_f64().expect("wcp"), 1e-7, 0.0);
+                close(
+                    &format!("{name} PM"),
+                    m.phase_margin_deg.expect("pm"),
+                    p,
+                    1e-7,
+                    1e-7,
+                );
+                close(
+                    &format!("{name} w_gc"),
+                    m.gain_crossover_rad_s.expect("w"),
+                    c["wcp"].as_f64().expect("wcp"),
+                    1e-7,
+                    0.0,
+                );
             }
-            None => assert!(m.phase_margin_deg.is_none(), "{name}: PM should be infinite"),
+            None => assert!(
+                m.phase_margin_deg.is_none(),
+                "{name}: PM should be infinite"
+            ),
         }
         // Every finite crossing python-control lists is found.
         let pcs = nums(&c["all_phase_crossings"]);
@@ -220,7 +313,9 @@ fn margins_match_python_control() {
                 continue;
             }
             assert!(
-                m.phase_crossings.iter().any(|x| (x.w - w).abs() <= 1e-6 * w),
+                m.phase_crossings
+                    .iter()
+                    .any(|x| (x.w - w).abs() <= 1e-6 * w),
                 "{name}: phase crossing at {w} missing from {:?}",
                 m.phase_crossings
             );
@@ -252,9 +347,13 @@ fn discretisation_matches_python_control() {
         if c["degenerate_prewarp_at_nyquist"].as_bool() == Some(true) {
             // Prewarping at Nyquist is undefined: we refuse it.
             let g = Tf::new(nums(&c["num"]), nums(&c["den"])).expect("tf");
-            let r = c2d(&g, c["dt"].as_f64().expect("dt"), Method::Tustin {
-                prewarp_rad_s: c["prewarp_rad_s"].as_f64(),
-            });
+            let r = c2d(
+                &g,
+                c["dt"].as_f64().expect("dt"),
+                Method::Tustin {
+                    prewarp_rad_s: c["prewarp_rad_s"].as_f64(),
+                },
+            );
             assert!(r.is_err(), "prewarp at Nyquist must be an error");
             continue;
         }
@@ -262,15 +361,27 @@ fn discretisation_matches_python_control() {
         let dt = c["dt"].as_f64().expect("dt");
         let method = match c["method"].as_str().expect("method") {
             "zoh" => Method::Zoh,
-            "tustin" => Method::Tustin { prewarp_rad_s: None },
+            "tustin" => Method::Tustin {
+                prewarp_rad_s: None,
+            },
             _ => Method::Tustin {
                 prewarp_rad_s: c["prewarp_rad_s"].as_f64(),
             },
         };
         let d = c2d(&g, dt, method).expect("c2d");
         let label = format!("{:?} {method:?} dt={dt}", nums(&c["den"]));
-        coeffs_close(&format!("{label} num"), d.num().coeffs(), &nums(&c["numd"]), 1e-9);
-        coeffs_close(&format!("{label} den"), d.den().coeffs(), &nums(&c["dend"]), 1e-9);
+        coeffs_close(
+            &format!("{label} num"),
+            d.num().coeffs(),
+            &nums(&c["numd"]),
+            1e-9,
+        );
+        coeffs_close(
+            &format!("{label} den"),
+            d.den().coeffs(),
+            &nums(&c["dend"]),
+            1e-9,
+        );
     }
 }
 
@@ -322,11 +433,22 @@ fn runtime_filter_matches_lfilter() {
         for i in 0..x.len() {
             let y1 = ours.process(x[i]);
             let y2 = theirs.process(x[i]);
-            assert!((y1 - want[i]).abs() <= 1e-9 * scale, "{name} ours y[{i}] = {y1} vs {}", want[i]);
-            assert!((y2 - want[i]).abs() <= 1e-9 * scale, "{name} scipy-sos y[{i}] = {y2} vs {}", want[i]);
+            assert!(
+                (y1 - want[i]).abs() <= 1e-9 * scale,
+                "{name} ours y[{i}] = {y1} vs {}",
+                want[i]
+            );
+            assert!(
+                (y2 - want[i]).abs() <= 1e-9 * scale,
+                "{name} scipy-sos y[{i}] = {y2} vs {}",
+                want[i]
+            );
         }
         ours.reset();
         let y0 = ours.process(x[0]);
-        assert!((y0 - want[0]).abs() <= 1e-12 * scale.max(1.0), "{name}: reset restores the initial state");
+        assert!(
+            (y0 - want[0]).abs() <= 1e-12 * scale.max(1.0),
+            "{name}: reset restores the initial state"
+        );
     }
 }

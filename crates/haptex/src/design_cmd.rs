@@ -4,13 +4,13 @@ use crate::DesignArgs;
 use crate::plot::{BodeCurve, Series, bode_svg, xy_svg};
 use anyhow::{Context, Result};
 use haptex_control::design::{Design, DesignKind, design_loops};
+use haptex_control::design::{design_with_search, ranked_filter_search};
 use haptex_control::paper::{self, Comparison, PaperValues};
 use haptex_control::params::ParamsFile;
-use haptex_control::design::{design_with_search, ranked_filter_search};
 use haptex_device::Plant;
 use haptex_lti::freq::{Response, bode, logspace};
-use haptex_lti::tf::Block;
 use haptex_lti::hz_to_rad;
+use haptex_lti::tf::Block;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -72,7 +72,11 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         v.filter.describe(),
         f.k_f
     );
-    let _ = writeln!(s, "## Plant (stiffest user, K_u,max = {} N/m)\n", p.human.k_u_max);
+    let _ = writeln!(
+        s,
+        "## Plant (stiffest user, K_u,max = {} N/m)\n",
+        p.human.k_u_max
+    );
     let _ = writeln!(s, "| quantity | model | paper | diff |\n|---|---|---|---|");
     for (name, m, pv) in [
         ("s_u (Hz)", p.s_u_hz, paper::S_U_HZ),
@@ -106,7 +110,10 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             i + 1,
             c.filter.family_name,
             c.filter.order,
-            c.filter.ripple_db.map(|x| format!("{x}")).unwrap_or_default(),
+            c.filter
+                .ripple_db
+                .map(|x| format!("{x}"))
+                .unwrap_or_default(),
             c.filter.stop_db.map(|x| format!("{x}")).unwrap_or_default(),
             c.filter.cutoff_hz,
             c.s_p_hz,
@@ -126,7 +133,11 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             "\nBest by s_r - s_p alone: {} (s_p = {:.2} Hz){}.",
             first.candidate.filter.describe(),
             first.candidate.s_p_hz,
-            if first.feasible { "" } else { ", which is not feasible" }
+            if first.feasible {
+                ""
+            } else {
+                ", which is not feasible"
+            }
         );
     }
     match v.filter_search.iter().position(|c| c.feasible) {
@@ -162,45 +173,221 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             "The same shape with the required attenuation would need a cut-off of {:.2} Hz (s_p = {:.2} Hz) and ranks {} of {}.\n",
             c.filter.cutoff_hz,
             c.s_p_hz,
-            pc.rank_of_shape.map(|r| r.to_string()).unwrap_or_else(|| "-".into()),
+            pc.rank_of_shape
+                .map(|r| r.to_string())
+                .unwrap_or_else(|| "-".into()),
             v.filter_search.len()
         );
     }
 
     // The two designs side by side.
     let _ = writeln!(s, "## Paper design and auto design side by side\n");
-    let _ = writeln!(s, "| quantity | paper design | auto design | paper's tables |\n|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| quantity | paper design | auto design | paper's tables |\n|---|---|---|---|"
+    );
     let row = |s: &mut String, name: &str, a: String, b: String, t: String| {
         let _ = writeln!(s, "| {name} | {a} | {b} | {t} |");
     };
-    row(&mut s, "F_V1", paper_d.velocity_loop.filter.describe(), auto_d.velocity_loop.filter.describe(), "Chebyshev I, order 3, 1 dB, 59.6 Hz".into());
-    row(&mut s, "F_V1 attenuation at s_r (dB)", format!("{:.2}", paper_d.velocity_loop.attenuation_at_s_r_db), format!("{:.2}", auto_d.velocity_loop.attenuation_at_s_r_db), format!("{}", paper::ATTENUATION_DB));
-    row(&mut s, "s_p (Hz)", format!("{:.3}", paper_d.velocity_loop.s_p_hz), format!("{:.3}", auto_d.velocity_loop.s_p_hz), format!("{}", paper::S_P_HZ));
-    row(&mut s, "K_v (N s/m)", format!("{:.2}", paper_d.velocity_loop.k_v), format!("{:.2}", auto_d.velocity_loop.k_v), format!("{}", paper::K_V));
-    row(&mut s, "velocity crossover (Hz)", fmt_opt(paper_d.velocity_loop.crossover_hz, 2), fmt_opt(auto_d.velocity_loop.crossover_hz, 2), String::new());
-    row(&mut s, "velocity PM (deg)", fmt_opt(paper_d.velocity_loop.phase_margin_deg, 2), fmt_opt(auto_d.velocity_loop.phase_margin_deg, 2), format!("{}", paper::PM_V_DEG));
-    row(&mut s, "velocity GM (dB)", fmt_opt(paper_d.velocity_loop.gain_margin_db, 2), fmt_opt(auto_d.velocity_loop.gain_margin_db, 2), format!("{}", paper::GM_V_DB));
-    row(&mut s, "velocity bandwidth s_V (Hz)", fmt_opt(paper_d.velocity_loop.bandwidth_hz, 2), fmt_opt(auto_d.velocity_loop.bandwidth_hz, 2), format!("{}", paper::S_V_HZ));
-    row(&mut s, "F_f", paper_d.force_loop.filter.describe(), auto_d.force_loop.filter.describe(), "Butterworth, order 2, 7.1 Hz".into());
-    row(&mut s, "K_f (m/(s N))", format!("{:.4}", paper_d.force_loop.k_f), format!("{:.4}", auto_d.force_loop.k_f), format!("{}", paper::K_F));
-    row(&mut s, "K_F upper limit 2 pi s_V / K_u,max", fmt_opt(paper_d.force_loop.k_f_upper, 3), fmt_opt(auto_d.force_loop.k_f_upper, 3), format!("{}", paper::K_F_UPPER));
-    row(&mut s, "K_f max for margins, continuous", fmt_opt(paper_d.force_loop.k_f_max_for_margins, 4), fmt_opt(auto_d.force_loop.k_f_max_for_margins, 4), String::new());
-    row(&mut s, "K_f max for margins, sampled loop", fmt_opt(paper_d.force_loop.k_f_max_for_margins_discrete, 4), fmt_opt(auto_d.force_loop.k_f_max_for_margins_discrete, 4), String::new());
-    row(&mut s, "force crossover (Hz)", fmt_opt(paper_d.force_loop.crossover_hz, 2), fmt_opt(auto_d.force_loop.crossover_hz, 2), String::new());
-    row(&mut s, "force PM (deg)", fmt_opt(paper_d.force_loop.phase_margin_deg, 2), fmt_opt(auto_d.force_loop.phase_margin_deg, 2), format!("{}", paper::PM_F_DEG));
-    row(&mut s, "force GM (dB)", fmt_opt(paper_d.force_loop.gain_margin_db, 2), fmt_opt(auto_d.force_loop.gain_margin_db, 2), format!("{}", paper::GM_F_DB));
-    row(&mut s, "force bandwidth (Hz)", fmt_opt(paper_d.force_loop.bandwidth_hz, 2), fmt_opt(auto_d.force_loop.bandwidth_hz, 2), format!("{}", paper::BW_F_HZ));
-    row(&mut s, "static error 1/(K_v K_f) (%)", format!("{:.3}", paper_d.static_error_pct), format!("{:.3}", auto_d.static_error_pct), format!("{}", paper::STATIC_ERROR_PCT));
-    row(&mut s, "static error exact (%)", format!("{:.3}", paper_d.static_error_exact_pct), format!("{:.3}", auto_d.static_error_exact_pct), String::new());
-    row(&mut s, "disturbance, transparent (N/(m/s))", format!("{:.3}", paper_d.disturbance_n_per_mps), format!("{:.3}", auto_d.disturbance_n_per_mps), "0.2 N at 0.1 m/s".into());
-    row(&mut s, "disturbance with device viscosity (N/(m/s))", format!("{:.3}", paper_d.disturbance_with_device_viscosity_n_per_mps), format!("{:.3}", auto_d.disturbance_with_device_viscosity_n_per_mps), String::new());
-    row(&mut s, "discrete velocity PM / GM", format!("{} deg / {} dB", fmt_opt(paper_d.discrete.velocity_loop.phase_margin_deg, 2), fmt_opt(paper_d.discrete.velocity_loop.gain_margin_db, 2)), format!("{} deg / {} dB", fmt_opt(auto_d.discrete.velocity_loop.phase_margin_deg, 2), fmt_opt(auto_d.discrete.velocity_loop.gain_margin_db, 2)), String::new());
-    row(&mut s, "discrete force PM / GM", format!("{} deg / {} dB", fmt_opt(paper_d.discrete.force_loop.phase_margin_deg, 2), fmt_opt(paper_d.discrete.force_loop.gain_margin_db, 2)), format!("{} deg / {} dB", fmt_opt(auto_d.discrete.force_loop.phase_margin_deg, 2), fmt_opt(auto_d.discrete.force_loop.gain_margin_db, 2)), String::new());
-    row(&mut s, "K_f at discrete GM = 0 dB", fmt_opt(paper_d.discrete.k_f_critical, 3), fmt_opt(auto_d.discrete.k_f_critical, 3), String::new());
+    row(
+        &mut s,
+        "F_V1",
+        paper_d.velocity_loop.filter.describe(),
+        auto_d.velocity_loop.filter.describe(),
+        "Chebyshev I, order 3, 1 dB, 59.6 Hz".into(),
+    );
+    row(
+        &mut s,
+        "F_V1 attenuation at s_r (dB)",
+        format!("{:.2}", paper_d.velocity_loop.attenuation_at_s_r_db),
+        format!("{:.2}", auto_d.velocity_loop.attenuation_at_s_r_db),
+        format!("{}", paper::ATTENUATION_DB),
+    );
+    row(
+        &mut s,
+        "s_p (Hz)",
+        format!("{:.3}", paper_d.velocity_loop.s_p_hz),
+        format!("{:.3}", auto_d.velocity_loop.s_p_hz),
+        format!("{}", paper::S_P_HZ),
+    );
+    row(
+        &mut s,
+        "K_v (N s/m)",
+        format!("{:.2}", paper_d.velocity_loop.k_v),
+        format!("{:.2}", auto_d.velocity_loop.k_v),
+        format!("{}", paper::K_V),
+    );
+    row(
+        &mut s,
+        "velocity crossover (Hz)",
+        fmt_opt(paper_d.velocity_loop.crossover_hz, 2),
+        fmt_opt(auto_d.velocity_loop.crossover_hz, 2),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "velocity PM (deg)",
+        fmt_opt(paper_d.velocity_loop.phase_margin_deg, 2),
+        fmt_opt(auto_d.velocity_loop.phase_margin_deg, 2),
+        format!("{}", paper::PM_V_DEG),
+    );
+    row(
+        &mut s,
+        "velocity GM (dB)",
+        fmt_opt(paper_d.velocity_loop.gain_margin_db, 2),
+        fmt_opt(auto_d.velocity_loop.gain_margin_db, 2),
+        format!("{}", paper::GM_V_DB),
+    );
+    row(
+        &mut s,
+        "velocity bandwidth s_V (Hz)",
+        fmt_opt(paper_d.velocity_loop.bandwidth_hz, 2),
+        fmt_opt(auto_d.velocity_loop.bandwidth_hz, 2),
+        format!("{}", paper::S_V_HZ),
+    );
+    row(
+        &mut s,
+        "F_f",
+        paper_d.force_loop.filter.describe(),
+        auto_d.force_loop.filter.describe(),
+        "Butterworth, order 2, 7.1 Hz".into(),
+    );
+    row(
+        &mut s,
+        "K_f (m/(s N))",
+        format!("{:.4}", paper_d.force_loop.k_f),
+        format!("{:.4}", auto_d.force_loop.k_f),
+        format!("{}", paper::K_F),
+    );
+    row(
+        &mut s,
+        "K_F upper limit 2 pi s_V / K_u,max",
+        fmt_opt(paper_d.force_loop.k_f_upper, 3),
+        fmt_opt(auto_d.force_loop.k_f_upper, 3),
+        format!("{}", paper::K_F_UPPER),
+    );
+    row(
+        &mut s,
+        "K_f max for margins, continuous",
+        fmt_opt(paper_d.force_loop.k_f_max_for_margins, 4),
+        fmt_opt(auto_d.force_loop.k_f_max_for_margins, 4),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "K_f max for margins, sampled loop",
+        fmt_opt(paper_d.force_loop.k_f_max_for_margins_discrete, 4),
+        fmt_opt(auto_d.force_loop.k_f_max_for_margins_discrete, 4),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "force crossover (Hz)",
+        fmt_opt(paper_d.force_loop.crossover_hz, 2),
+        fmt_opt(auto_d.force_loop.crossover_hz, 2),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "force PM (deg)",
+        fmt_opt(paper_d.force_loop.phase_margin_deg, 2),
+        fmt_opt(auto_d.force_loop.phase_margin_deg, 2),
+        format!("{}", paper::PM_F_DEG),
+    );
+    row(
+        &mut s,
+        "force GM (dB)",
+        fmt_opt(paper_d.force_loop.gain_margin_db, 2),
+        fmt_opt(auto_d.force_loop.gain_margin_db, 2),
+        format!("{}", paper::GM_F_DB),
+    );
+    row(
+        &mut s,
+        "force bandwidth (Hz)",
+        fmt_opt(paper_d.force_loop.bandwidth_hz, 2),
+        fmt_opt(auto_d.force_loop.bandwidth_hz, 2),
+        format!("{}", paper::BW_F_HZ),
+    );
+    row(
+        &mut s,
+        "static error 1/(K_v K_f) (%)",
+        format!("{:.3}", paper_d.static_error_pct),
+        format!("{:.3}", auto_d.static_error_pct),
+        format!("{}", paper::STATIC_ERROR_PCT),
+    );
+    row(
+        &mut s,
+        "static error exact (%)",
+        format!("{:.3}", paper_d.static_error_exact_pct),
+        format!("{:.3}", auto_d.static_error_exact_pct),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "disturbance, transparent (N/(m/s))",
+        format!("{:.3}", paper_d.disturbance_n_per_mps),
+        format!("{:.3}", auto_d.disturbance_n_per_mps),
+        "0.2 N at 0.1 m/s".into(),
+    );
+    row(
+        &mut s,
+        "disturbance with device viscosity (N/(m/s))",
+        format!("{:.3}", paper_d.disturbance_with_device_viscosity_n_per_mps),
+        format!("{:.3}", auto_d.disturbance_with_device_viscosity_n_per_mps),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "discrete velocity PM / GM",
+        format!(
+            "{} deg / {} dB",
+            fmt_opt(paper_d.discrete.velocity_loop.phase_margin_deg, 2),
+            fmt_opt(paper_d.discrete.velocity_loop.gain_margin_db, 2)
+        ),
+        format!(
+            "{} deg / {} dB",
+            fmt_opt(auto_d.discrete.velocity_loop.phase_margin_deg, 2),
+            fmt_opt(auto_d.discrete.velocity_loop.gain_margin_db, 2)
+        ),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "discrete force PM / GM",
+        format!(
+            "{} deg / {} dB",
+            fmt_opt(paper_d.discrete.force_loop.phase_margin_deg, 2),
+            fmt_opt(paper_d.discrete.force_loop.gain_margin_db, 2)
+        ),
+        format!(
+            "{} deg / {} dB",
+            fmt_opt(auto_d.discrete.force_loop.phase_margin_deg, 2),
+            fmt_opt(auto_d.discrete.force_loop.gain_margin_db, 2)
+        ),
+        String::new(),
+    );
+    row(
+        &mut s,
+        "K_f at discrete GM = 0 dB",
+        fmt_opt(paper_d.discrete.k_f_critical, 3),
+        fmt_opt(auto_d.discrete.k_f_critical, 3),
+        String::new(),
+    );
 
     // Continuous vs discrete.
-    let _ = writeln!(s, "\n## The loop as it runs: continuous and discrete at {} kHz ({} design)\n", 1e-3 / primary.discrete.dt_s, match primary.kind { DesignKind::Paper => "paper", DesignKind::Auto => "auto" });
-    let _ = writeln!(s, "| loop | PM cont. (deg) | PM disc. (deg) | GM cont. (dB) | GM disc. (dB) | crossover cont. (Hz) | crossover disc. (Hz) | stable cont./disc. |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "\n## The loop as it runs: continuous and discrete at {} kHz ({} design)\n",
+        1e-3 / primary.discrete.dt_s,
+        match primary.kind {
+            DesignKind::Paper => "paper",
+            DesignKind::Auto => "auto",
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| loop | PM cont. (deg) | PM disc. (deg) | GM cont. (dB) | GM disc. (dB) | crossover cont. (Hz) | crossover disc. (Hz) | stable cont./disc. |\n|---|---|---|---|---|---|---|---|"
+    );
     for (name, c, d) in [
         ("velocity", &v.margins, &primary.discrete.velocity_loop),
         ("force", &f.margins, &primary.discrete.force_loop),
@@ -218,20 +405,39 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             d.closed_loop_stable
         );
     }
-    let _ = writeln!(s, "\nAll crossings (continuous): velocity gain crossings (Hz, PM) {:?}; phase crossings (Hz, GM) {:?}; force gain crossings {:?}; phase crossings {:?}.",
-        round_pairs(&v.margins.gain_crossings), round_pairs(&v.margins.phase_crossings),
-        round_pairs(&f.margins.gain_crossings), round_pairs(&f.margins.phase_crossings));
-    let _ = writeln!(s, "Discretisation: {}.", primary.discrete.filter_discretisation.join("; "));
+    let _ = writeln!(
+        s,
+        "\nAll crossings (continuous): velocity gain crossings (Hz, PM) {:?}; phase crossings (Hz, GM) {:?}; force gain crossings {:?}; phase crossings {:?}.",
+        round_pairs(&v.margins.gain_crossings),
+        round_pairs(&v.margins.phase_crossings),
+        round_pairs(&f.margins.gain_crossings),
+        round_pairs(&f.margins.phase_crossings)
+    );
+    let _ = writeln!(
+        s,
+        "Discretisation: {}.",
+        primary.discrete.filter_discretisation.join("; ")
+    );
 
     // Robustness.
-    let _ = writeln!(s, "\n## Robustness over users (Fig. 12; filters and gains of the K_u,max design)\n");
-    let _ = writeln!(s, "| K_u (N/m) | force PM (deg) | force GM (dB) | force bandwidth (Hz) | velocity PM (deg) | stable |\n|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "\n## Robustness over users (Fig. 12; filters and gains of the K_u,max design)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| K_u (N/m) | force PM (deg) | force GM (dB) | force bandwidth (Hz) | velocity PM (deg) | stable |\n|---|---|---|---|---|---|"
+    );
     for r in &primary.robustness {
         let _ = writeln!(
             s,
             "| {:.1}{} | {} | {} | {} | {} | {} |",
             r.k_u,
-            if r.beyond_design_case { " (beyond K_u,max)" } else { "" },
+            if r.beyond_design_case {
+                " (beyond K_u,max)"
+            } else {
+                ""
+            },
             fmt_opt(r.phase_margin_deg, 2),
             fmt_opt(r.gain_margin_db, 2),
             fmt_opt(r.bandwidth_hz, 2),
@@ -242,7 +448,10 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
 
     // Comparison with the paper.
     let _ = writeln!(s, "\n## Against the paper (paper design)\n");
-    let _ = writeln!(s, "| quantity | model | paper | diff | why they differ |\n|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| quantity | model | paper | diff | why they differ |\n|---|---|---|---|---|"
+    );
     for c in paper::compare(paper_d) {
         let _ = writeln!(
             s,
@@ -303,7 +512,10 @@ fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<Strin
     bode_svg(
         &path,
         "Force open loop L_f (K_u,max)",
-        &[curve(name(primary), &l_f, &f_hz), curve(name(other), &l_f2, &f_hz)],
+        &[
+            curve(name(primary), &l_f, &f_hz),
+            curve(name(other), &l_f2, &f_hz),
+        ],
         &[0.0],
     )?;
     files.push("force_open_loop.svg".into());
@@ -316,7 +528,10 @@ fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<Strin
     bode_svg(
         &path,
         "Closed loops: v_m/v_ref (K_u,max) and F_u/F_des",
-        &[curve("v_m/v_ref", &t_v, &f_hz), curve("F_u/F_des", &t_f, &f_hz)],
+        &[
+            curve("v_m/v_ref", &t_v, &f_hz),
+            curve("F_u/F_des", &t_f, &f_hz),
+        ],
         &[-3.0, 0.0],
     )?;
     files.push("closed_loops.svg".into());
@@ -342,7 +557,12 @@ fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<Strin
         curves.push(curve(&format!("K_u = {k_u} N/m"), &lf, &f_hz));
     }
     let path = dir.join("force_open_loop_users.svg");
-    bode_svg(&path, "Force open loop for several users (Fig. 12)", &curves, &[0.0])?;
+    bode_svg(
+        &path,
+        "Force open loop for several users (Fig. 12)",
+        &curves,
+        &[0.0],
+    )?;
     files.push("force_open_loop_users.svg".into());
     let path = dir.join("robustness.svg");
     xy_svg(
@@ -387,7 +607,10 @@ fn design_loops_for_user(d: &Design, k_u: f64) -> Result<(Block, Block, Block)> 
 pub fn run(a: &DesignArgs) -> Result<()> {
     let (params, source) = match &a.params {
         Some(p) => (ParamsFile::load(p)?, format!("file {}", p.display())),
-        None => (ParamsFile::default(), "paper Table 1 (embedded default)".to_string()),
+        None => (
+            ParamsFile::default(),
+            "paper Table 1 (embedded default)".to_string(),
+        ),
     };
     let (k1, k2) = if a.auto {
         (DesignKind::Auto, DesignKind::Paper)
@@ -396,9 +619,14 @@ pub fn run(a: &DesignArgs) -> Result<()> {
     };
     let search = ranked_filter_search(&params.device, &params.human, &params.design)
         .context("running the velocity-loop filter search")?;
-    let primary =
-        design_with_search(&params.device, &params.human, &params.design, k1, search.clone())
-            .context("dimensioning the controller")?;
+    let primary = design_with_search(
+        &params.device,
+        &params.human,
+        &params.design,
+        k1,
+        search.clone(),
+    )
+    .context("dimensioning the controller")?;
     let other = design_with_search(&params.device, &params.human, &params.design, k2, search)
         .context("dimensioning the alternative design")?;
     let paper_d = if a.auto { &other } else { &primary };

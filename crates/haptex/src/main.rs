@@ -9,7 +9,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
-#[command(name = "haptex", version, about = "HAPTEX: touch virtual textiles — tools for the force-feedback loop")]
+#[command(
+    name = "haptex",
+    version,
+    about = "HAPTEX: touch virtual textiles — tools for the force-feedback loop"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -30,7 +30,9 @@ const COLORS: [RGBColor; 8] = [
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -57,7 +59,10 @@ pub fn bode_svg(path: &Path, title: &str, curves: &[BodeCurve], hlines_db: &[f64
                 .map(|m| m.max(-200.0)),
             0.05,
         );
-        let (p0, p1) = range(curves.iter().flat_map(|c| c.phase_deg.iter().copied()), 0.05);
+        let (p0, p1) = range(
+            curves.iter().flat_map(|c| c.phase_deg.iter().copied()),
+            0.05,
+        );
         let mut mag = ChartBuilder::on(&top)
             .margin(10)
             .x_label_area_size(30)
@@ -70,7 +75,10 @@ pub fn bode_svg(path: &Path, title: &str, curves: &[BodeCurve], hlines_db: &[f64
         for (i, c) in curves.iter().enumerate() {
             let col = COLORS[i % COLORS.len()];
             mag.draw_series(LineSeries::new(
-                c.f_hz.iter().zip(&c.mag_db).map(|(&f, &m)| (f, m.max(-200.0))),
+                c.f_hz
+                    .iter()
+                    .zip(&c.mag_db)
+                    .map(|(&f, &m)| (f, m.max(-200.0))),
                 col.stroke_width(2),
             ))?
             .label(c.label.clone())
@@ -99,7 +107,9 @@ pub fn bode_svg(path: &Path, title: &str, curves: &[BodeCurve], hlines_db: &[f64
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow::anyhow!("{e}")).with_context(|| format!("writing {}", path.display()))
+    draw()
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// One x–y series.
@@ -122,8 +132,14 @@ pub fn xy_svg(
     let draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
         let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
         root.fill(&WHITE)?;
-        let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), 0.0);
-        let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), 0.08);
+        let (x0, x1) = range(
+            series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+            0.0,
+        );
+        let (y0, y1) = range(
+            series.iter().flat_map(|s| s.points.iter().map(|p| p.1)),
+            0.08,
+        );
         let mut b = ChartBuilder::on(&root);
         b.caption(title, ("sans-serif", 20))
             .margin(10)
@@ -132,18 +148,23 @@ pub fn xy_svg(
         macro_rules! body {
             ($chart:expr) => {{
                 let mut chart = $chart;
-                chart.configure_mesh().x_desc(x_desc).y_desc(y_desc).draw()?;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_desc)
+                    .y_desc(y_desc)
+                    .draw()?;
                 for (i, s) in series.iter().enumerate() {
                     let col = COLORS[i % COLORS.len()];
                     chart
-                        .draw_series(LineSeries::new(s.points.iter().copied(), col.stroke_width(2)))?
+                        .draw_series(LineSeries::new(
+                            s.points.iter().copied(),
+                            col.stroke_width(2),
+                        ))?
                         .label(s.label.clone())
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
                         });
-                    chart.draw_series(
-                        s.points.iter().map(|&p| Circle::new(p, 3, col.filled())),
-                    )?;
+                    chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, col.filled())))?;
                 }
                 chart
                     .configure_series_labels()
@@ -160,5 +181,7 @@ pub fn xy_svg(
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow::anyhow!("{e}")).with_context(|| format!("writing {}", path.display()))
+    draw()
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("writing {}", path.display()))
 }

@@ -1,0 +1,210 @@
+//! End-to-end tests of the `haptex` binary.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn haptex(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_haptex"))
+        .args(args)
+        .output()
+        .expect("run haptex")
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("haptex-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+fn get<'a>(v: &'a Value, path: &str) -> &'a Value {
+    let mut cur = v;
+    for k in path.split('.') {
+        cur = &cur[k];
+    }
+    assert!(!cur.is_null(), "key {path} missing or null");
+    cur
+}
+
+#[test]
+fn design_json_has_the_documented_keys() {
+    let out = haptex(&["design", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    for k in [
+        "plant.s_u_hz",
+        "plant.s_g_hz",
+        "plant.s_r_hz",
+        "plant.s_u_prime_hz",
+        "plant.m_tot_kg",
+        "velocity_loop.filter.family",
+        "velocity_loop.filter.order",
+        "velocity_loop.filter.ripple_db",
+        "velocity_loop.filter.cutoff_hz",
+        "velocity_loop.s_p_hz",
+        "velocity_loop.k_v",
+        "velocity_loop.crossover_hz",
+        "velocity_loop.phase_margin_deg",
+        "velocity_loop.gain_margin_db",
+        "velocity_loop.bandwidth_hz",
+        "force_loop.filter.family",
+        "force_loop.filter.order",
+        "force_loop.filter.cutoff_hz",
+        "force_loop.k_f",
+        "force_loop.k_f_upper",
+        "force_loop.k_f_max_for_margins",
+        "force_loop.crossover_hz",
+        "force_loop.phase_margin_deg",
+        "force_loop.gain_margin_db",
+        "force_loop.bandwidth_hz",
+        "static_error_pct",
+        "static_error_exact_pct",
+        "disturbance_n_per_mps",
+        "disturbance_with_device_viscosity_n_per_mps",
+        "discrete.velocity_loop.phase_margin_deg",
+        "discrete.velocity_loop.gain_margin_db",
+        "discrete.force_loop.phase_margin_deg",
+        "discrete.force_loop.gain_margin_db",
+        "paper.k_v",
+        "paper.force_phase_margin_deg",
+    ] {
+        get(&v, k);
+    }
+    let search = get(&v, "velocity_loop.filter_search")
+        .as_array()
+        .expect("array");
+    assert!(search.len() > 50);
+    for key in ["family", "order", "cutoff_hz", "s_p_hz", "metric_hz"] {
+        assert!(!search[0][key].is_null(), "filter_search[0].{key}");
+    }
+    assert!(search[0].get("ripple_db").is_some());
+    let rob = get(&v, "robustness").as_array().expect("array");
+    assert!(rob.len() >= 5);
+    for key in ["k_u", "phase_margin_deg", "gain_margin_db", "bandwidth_hz"] {
+        assert!(!rob[0][key].is_null(), "robustness[0].{key}");
+    }
+    // The default design is the paper's.
+    assert_eq!(get(&v, "velocity_loop.filter.family"), "chebyshev1");
+    assert_eq!(get(&v, "force_loop.k_f").as_f64(), Some(0.52));
+    let kv = get(&v, "velocity_loop.k_v").as_f64().expect("k_v");
+    assert!((kv - 98.4).abs() < 0.1, "K_v = {kv}");
+}
+
+#[test]
+fn auto_reports_the_search_winner_first() {
+    let out = haptex(&["design", "--auto", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(v["kind"], "auto");
+    assert_eq!(v["other_design"]["kind"], "paper");
+    let first_feasible = v["velocity_loop"]["filter_search"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .find(|c| c["feasible"] == true)
+        .expect("a feasible filter")
+        .clone();
+    assert_eq!(
+        v["velocity_loop"]["filter"]["cutoff_hz"],
+        first_feasible["cutoff_hz"]
+    );
+    assert_eq!(
+        v["force_loop"]["k_f"],
+        v["force_loop"]["k_f_max_for_margins_discrete"]
+    );
+}
+
+#[test]
+fn text_report_and_report_dir() {
+    let dir = tmpdir("report");
+    let out = haptex(&["design", "--report", dir.to_str().expect("utf8")]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Velocity-loop filter search"));
+    assert!(text.contains("Against the paper"));
+    let md = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
+    assert!(md.contains("![velocity_open_loop.svg]"));
+    for f in [
+        "velocity_open_loop.svg",
+        "force_open_loop.svg",
+        "closed_loops.svg",
+        "plant.svg",
+        "robustness.svg",
+    ] {
+        let svg = std::fs::read_to_string(dir.join(f)).expect("svg");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("polyline"),
+            "{f} is not a plot"
+        );
+    }
+    let j: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("design.json")).expect("json"))
+            .expect("valid");
+    assert!(j["plant"]["s_r_hz"].is_number());
+}
+
+#[test]
+fn params_file_replaces_table1() {
+    let dir = tmpdir("params");
+    let p = dir.join("stiff.toml");
+    std::fs::write(&p, "[device]\nk_t = 75400.0\n[human]\nk_u_max = 150.0\n").expect("write");
+    let out = haptex(&["design", "--json", "--params", p.to_str().expect("utf8")]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    // s_r scales with sqrt(K_t): doubling K_t multiplies it by sqrt(2).
+    let s_r = v["plant"]["s_r_hz"].as_f64().expect("s_r");
+    let m_r = v["plant"]["m_r_kg"].as_f64().expect("m_r");
+    assert!((s_r - (75400.0 / m_r).sqrt() / (2.0 * std::f64::consts::PI)).abs() < 1e-9);
+    assert_eq!(v["plant"]["human"]["k_u_max"].as_f64(), Some(150.0));
+    assert!(
+        v["parameters_source"]
+            .as_str()
+            .expect("source")
+            .contains("stiff.toml")
+    );
+}
+
+#[test]
+fn bad_params_fail_with_a_named_key() {
+    let dir = tmpdir("bad");
+    let cases = [
+        ("unknown.toml", "[device]\nm_mm = 1.0\n", "m_mm"),
+        ("negative.toml", "[device]\nm_m = -0.062\n", "device.m_m"),
+        ("zero.toml", "[human]\nk_u_max = 0\n", "human.k_u_max"),
+        ("table.toml", "[devise]\nm_m = 1.0\n", "devise"),
+        ("syntax.toml", "[device\n", "syntax.toml"),
+        ("option.toml", "[design]\nphi_p_deg = 200.0\n", "phi_p_deg"),
+    ];
+    for (name, text, needle) in cases {
+        let p = dir.join(name);
+        std::fs::write(&p, text).expect("write");
+        let out = haptex(&["design", "--params", p.to_str().expect("utf8")]);
+        assert!(!out.status.success(), "{name} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{name}: error does not name {needle}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(out.stdout.is_empty(), "{name}: nothing on stdout");
+    }
+    let out = haptex(&["design", "--params", "/nonexistent/x.toml"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.toml"));
+}

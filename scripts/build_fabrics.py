@@ -5,6 +5,8 @@ What it writes
 --------------
 One TOML file per fabric into ``crates/haptex-cloth/fabrics/<name>.toml`` in the
 format ``haptex-fabric/1`` described in ``crates/haptex-cloth/fabrics/FORMAT.md``.
+It also writes ``example-import.csv`` there (two library denims, measured cells
+only, as a lab would give them).  FORMAT.md, SOURCES.md are written by hand.
 Every number in those files comes from the data tables in THIS script, each
 table carrying its citation, so the library is reproducible without any file
 outside the repository:

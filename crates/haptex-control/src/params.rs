@@ -64,12 +64,12 @@ impl Default for ParamsFile {
 #[derive(Debug, Error)]
 pub enum ParamsError {
     /// The file cannot be read.
-    #[error("cannot read parameter file {path}: {source}")]
+    #[error("cannot read parameter file {path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// TOML syntax, an unknown key, or a wrong type (the message names key, line, column).
     #[error("parameter file {path}: {message}")]
@@ -80,12 +80,12 @@ pub enum ParamsError {
         message: String,
     },
     /// A value out of range.
-    #[error("parameter file {path}: {source}")]
+    #[error("parameter file {path}: {error}")]
     Invalid {
         /// The file.
         path: String,
         /// Which key and value.
-        source: DesignError,
+        error: DesignError,
     },
 }
 
@@ -96,18 +96,18 @@ impl ParamsFile {
             path: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        p.validate().map_err(|source| ParamsError::Invalid {
+        p.validate().map_err(|error| ParamsError::Invalid {
             path: origin.to_string(),
-            source,
+            error,
         })?;
         Ok(p)
     }
 
     /// Read, parse and validate a file.
     pub fn load(path: &Path) -> Result<Self, ParamsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| ParamsError::Io {
             path: path.display().to_string(),
-            source,
+            error,
         })?;
         Self::from_toml(&text, &path.display().to_string())
     }

@@ -659,11 +659,10 @@ pub fn run(a: &DesignArgs) -> Result<()> {
         }
     }
     if a.json {
-        println!("{json}");
+        crate::emit(&format!("{json}\n"))
     } else {
-        print!("{md}");
+        crate::emit(&md)
     }
-    Ok(())
 }
 
 /// Write through a temporary file and rename, so a failed run leaves no half-written file.

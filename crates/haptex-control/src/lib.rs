@@ -6,8 +6,10 @@
 //! users ([`design`]); and the paper's own numbers to compare with ([`paper`]).
 
 pub mod design;
+pub mod fieldtest;
 pub mod paper;
 pub mod params;
+pub mod runtime;
 pub mod search;
 
 pub use design::{Design, DesignError, DesignKind, DesignOptions, design};

@@ -16,6 +16,12 @@
 //!
 //! [design]            # optional; see DesignOptions for every key
 //! phi_p_deg = 60.0
+//!
+//! [sim]               # optional; the simulated device (see SimConfig)
+//! force_noise_n = 0.002
+//!
+//! [safety]            # optional; the runtime controller (see SafetyConfig)
+//! force_limit_n = 8.0
 //! ```
 //!
 //! Unknown tables or keys are errors that name the key; values are checked for physical
@@ -40,6 +46,12 @@ pub struct ParamsFile {
     /// Design options.
     #[serde(default)]
     pub design: DesignOptions,
+    /// The simulated device's sensors, actuator and timing.
+    #[serde(default)]
+    pub sim: haptex_device::sim::SimConfig,
+    /// The runtime controller's safety settings.
+    #[serde(default)]
+    pub safety: crate::runtime::SafetyConfig,
 }
 
 fn table1_device() -> DeviceParams {
@@ -56,6 +68,8 @@ impl Default for ParamsFile {
             device: DeviceParams::TABLE1,
             human: HumanParams::TABLE1,
             design: DesignOptions::default(),
+            sim: Default::default(),
+            safety: Default::default(),
         }
     }
 }
@@ -117,6 +131,8 @@ impl ParamsFile {
         self.device.validate()?;
         self.human.validate()?;
         self.design.validate()?;
+        self.sim.validate()?;
+        self.safety.validate()?;
         Ok(())
     }
 

@@ -35,6 +35,9 @@
 //! F_u/X_m ≈ K_u (s²/s_u'² + s_cu' s/s_u'² + 1) / (s²/s_g² + s_cg s/s_g² + 1)
 //! ```
 
+pub mod sim;
+pub mod users;
+
 use haptex_lti::{LtiError, Poly, Tf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;

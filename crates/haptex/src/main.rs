@@ -1,6 +1,7 @@
 //! `haptex` — command-line tools of the HAPTEX virtual-textile system.
 
 mod design_cmd;
+mod fieldtest_cmd;
 mod plot;
 
 use anyhow::Result;
@@ -24,6 +25,9 @@ enum Command {
     /// Dimension the explicit force controller (paper Sec. 5) from the identified
     /// parameters (paper Table 1, or --params) and compare with the paper's tables.
     Design(DesignArgs),
+    /// Replay the paper's field test (Sec. 6, Fig. 14) on the simulated device: virtual
+    /// users move back and forth at constant speed against a constant desired force.
+    Fieldtest(fieldtest_cmd::FieldtestArgs),
 }
 
 /// Options of `haptex design`.
@@ -61,6 +65,7 @@ pub fn emit(text: &str) -> Result<()> {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Design(a) => design_cmd::run(&a),
+        Command::Fieldtest(a) => fieldtest_cmd::run_cmd(&a),
     }
 }
 

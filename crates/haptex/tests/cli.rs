@@ -208,3 +208,99 @@ fn bad_params_fail_with_a_named_key() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.toml"));
 }
+
+#[test]
+fn fieldtest_json_has_the_documented_keys() {
+    let out = haptex(&[
+        "fieldtest",
+        "--json",
+        "--users",
+        "2",
+        "--rest",
+        "0.8",
+        "--cycles",
+        "1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    get(&v, "k_v");
+    get(&v, "k_f");
+    let runs = get(&v, "runs").as_array().expect("runs");
+    assert_eq!(runs.len(), 4, "2 users x 2 references");
+    for r in runs {
+        for k in [
+            "user",
+            "reference_n",
+            "velocity_mps",
+            "moving_mean_error_n",
+            "moving_peak_error_n",
+            "resistive_n_per_mps",
+            "stable",
+        ] {
+            assert!(!r[k].is_null(), "runs[].{k}");
+        }
+        for k in ["k_u", "c_u", "m_u"] {
+            assert!(r["user"][k].is_number(), "runs[].user.{k}");
+        }
+        assert!(r.get("static_error_pct").is_some());
+        assert_eq!(r["stable"], true);
+    }
+    assert!(runs[1]["static_error_pct"].as_f64().expect("pct") < 2.0);
+}
+
+#[test]
+fn fieldtest_writes_csv_and_plots_and_is_deterministic() {
+    let dir = tmpdir("ft");
+    let args = [
+        "fieldtest",
+        "--users",
+        "1",
+        "--reference",
+        "1",
+        "--cycles",
+        "1",
+        "--seed",
+        "5",
+        "--out",
+        dir.to_str().expect("utf8"),
+    ];
+    let a = haptex(&args);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let csv1 = std::fs::read(dir.join("user1_ref1N.csv")).expect("csv");
+    assert!(
+        String::from_utf8_lossy(&csv1)
+            .starts_with("t_s,x_h_m,v_h_mps,x_m_m,f_des_n,f_u_n,f_u_true_n,f_m_cmd_n,phase")
+    );
+    let svg = std::fs::read_to_string(dir.join("fig14b_user1_ref1N.svg")).expect("svg");
+    assert!(svg.contains("polyline"));
+    let b = haptex(&args);
+    assert!(b.status.success());
+    assert_eq!(a.stdout, b.stdout, "same seed, same report");
+    assert_eq!(
+        csv1,
+        std::fs::read(dir.join("user1_ref1N.csv")).expect("csv"),
+        "same seed, same series"
+    );
+}
+
+#[test]
+fn fieldtest_rejects_bad_flags() {
+    for (args, needle) in [
+        (vec!["fieldtest", "--velocity", "-1"], "--velocity"),
+        (vec!["fieldtest", "--velocity", "nan"], "--velocity"),
+        (vec!["fieldtest", "--users", "0"], "--users"),
+        (vec!["fieldtest", "--k-f", "-0.5"], "--k-f"),
+        (vec!["fieldtest", "--reference", "1e9"], "--reference"),
+        (vec!["fieldtest", "--amplitude", "0.001"], "--amplitude"),
+    ] {
+        let out = haptex(&args);
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}

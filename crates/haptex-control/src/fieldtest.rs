@@ -1,0 +1,384 @@
+//! The field test of paper Sec. 6 (Fig. 14) on the simulated device.
+//!
+//! A virtual user moves the finger back and forth at an almost constant speed, resting at
+//! each reversal, while the controller holds a constant desired force. The bone speed
+//! profile is trapezoidal: rest, accelerate over `ramp_s`, cruise at `velocity_mps`,
+//! decelerate, rest, and back.
+//!
+//! **Predictions** (steady state, filters at their DC gains, derived in
+//! [`crate::design`]): at rest the static error is `1/(1 + K_v K_f F_V1(0) F_f(0))`; at a
+//! constant bone speed `v` the device follows the finger and
+//!
+//! ```text
+//! F_u = [K_v K_f F_des − (K_v + C_m + C_g) v] / (1 + K_v K_f)
+//! ```
+//!
+//! so the resistive force per unit speed is `(K_v + C_m + C_g)/(1 + K_v K_f)`, and
+//! `K_v/(1 + K_v K_f)` for a transparent device (`C_m = C_g = 0`). The measured
+//! resistive force is taken from the two directions, `(F̄_u(−v) − F̄_u(+v)) / 2v`, which
+//! cancels the static part.
+
+use crate::design::Design;
+use crate::runtime::{ForceController, SafetyConfig};
+use haptex_device::sim::{Device, InjectedFault, SimConfig, SimulatedDevice};
+use haptex_device::{DeviceParams, Finger};
+use serde::{Deserialize, Serialize};
+
+/// The motion of the virtual user.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Profile {
+    /// Cruise speed, m/s.
+    pub velocity_mps: f64,
+    /// Stroke length, m.
+    pub amplitude_m: f64,
+    /// Rest at each reversal (and at the start), s.
+    pub rest_s: f64,
+    /// Acceleration and deceleration time, s.
+    pub ramp_s: f64,
+    /// Back-and-forth cycles.
+    pub cycles: usize,
+}
+
+impl Default for Profile {
+    fn default() -> Self {
+        Profile {
+            velocity_mps: 0.1,
+            amplitude_m: 0.08,
+            rest_s: 1.0,
+            ramp_s: 0.05,
+            cycles: 2,
+        }
+    }
+}
+
+/// Phase of the profile at a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Bone still.
+    Rest,
+    /// Accelerating or decelerating.
+    Ramp,
+    /// Constant speed, positive direction.
+    CruisePlus,
+    /// Constant speed, negative direction.
+    CruiseMinus,
+}
+
+impl Profile {
+    /// Check the values; errors name the flag.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "{name} = {v} is invalid: it must be finite and > 0"
+                ))
+            }
+        };
+        pos("--velocity", self.velocity_mps)?;
+        pos("--amplitude", self.amplitude_m)?;
+        pos("--rest", self.rest_s)?;
+        pos("ramp time", self.ramp_s)?;
+        if self.velocity_mps > 2.0 {
+            return Err(format!(
+                "--velocity = {} m/s is beyond what a finger does (at most 2 m/s)",
+                self.velocity_mps
+            ));
+        }
+        if self.amplitude_m > 0.5 {
+            return Err(format!(
+                "--amplitude = {} m is beyond the workspace of one arm (at most 0.5 m)",
+                self.amplitude_m
+            ));
+        }
+        if self.amplitude_m < self.velocity_mps * self.ramp_s {
+            return Err(format!(
+                "--amplitude = {} m is too short to reach {} m/s (needs at least {} m)",
+                self.amplitude_m,
+                self.velocity_mps,
+                self.velocity_mps * self.ramp_s
+            ));
+        }
+        if self.cycles == 0 || self.cycles > 100 {
+            return Err(format!(
+                "cycles = {} must be between 1 and 100",
+                self.cycles
+            ));
+        }
+        Ok(())
+    }
+
+    fn stroke_s(&self) -> f64 {
+        // Distance = v (T_cruise + T_ramp), so the cruise lasts A/v − T_ramp.
+        self.amplitude_m / self.velocity_mps + self.ramp_s
+    }
+
+    /// Duration of one stroke plus its rest.
+    fn leg_s(&self) -> f64 {
+        self.rest_s + self.stroke_s()
+    }
+
+    /// Total duration: an initial rest, `2·cycles` legs, and a final rest.
+    pub fn duration_s(&self) -> f64 {
+        self.rest_s + 2.0 * self.cycles as f64 * self.leg_s()
+    }
+
+    /// Bone speed and phase at `t`.
+    pub fn at(&self, t: f64) -> (f64, Phase) {
+        if t < self.rest_s {
+            return (0.0, Phase::Rest);
+        }
+        let tt = t - self.rest_s;
+        let leg = (tt / self.leg_s()).floor();
+        if leg >= 2.0 * self.cycles as f64 {
+            return (0.0, Phase::Rest);
+        }
+        let sign = if (leg as i64) % 2 == 0 { 1.0 } else { -1.0 };
+        let tl = tt - leg * self.leg_s();
+        let ts = self.stroke_s();
+        let (v, ph) = if tl >= ts {
+            (0.0, Phase::Rest)
+        } else if tl < self.ramp_s {
+            (self.velocity_mps * tl / self.ramp_s, Phase::Ramp)
+        } else if tl > ts - self.ramp_s {
+            (self.velocity_mps * (ts - tl) / self.ramp_s, Phase::Ramp)
+        } else if sign > 0.0 {
+            (self.velocity_mps, Phase::CruisePlus)
+        } else {
+            (self.velocity_mps, Phase::CruiseMinus)
+        };
+        (sign * v, ph)
+    }
+}
+
+/// One sample of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Bone position, m.
+    pub x_h_m: f64,
+    /// Bone speed, m/s.
+    pub v_h_mps: f64,
+    /// Motor position, m.
+    pub x_m_m: f64,
+    /// Desired force, N.
+    pub f_des_n: f64,
+    /// Measured force on the finger, N.
+    pub f_u_n: f64,
+    /// True force on the finger, N.
+    pub f_u_true_n: f64,
+    /// Motor command, N.
+    pub f_m_cmd_n: f64,
+    /// Profile phase.
+    pub phase: Phase,
+}
+
+/// Metrics of one run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunMetrics {
+    /// The user.
+    pub user: Finger,
+    /// Desired force, N.
+    pub reference_n: f64,
+    /// Cruise speed, m/s.
+    pub velocity_mps: f64,
+    /// Mean static error at rest (settled), % of the reference (`None` at 0 N).
+    pub static_error_pct: Option<f64>,
+    /// Mean static error at rest, N.
+    pub static_error_n: f64,
+    /// Mean |error| at constant speed, N.
+    pub moving_mean_error_n: f64,
+    /// Peak |error| while moving (ramps included), N.
+    pub moving_peak_error_n: f64,
+    /// Resistive force per unit speed, N/(m/s).
+    pub resistive_n_per_mps: f64,
+    /// Model prediction of the static error, %.
+    pub static_error_predicted_pct: f64,
+    /// Model prediction of the resistive force per unit speed, N/(m/s).
+    pub resistive_predicted_n_per_mps: f64,
+    /// Loop stayed stable (no fault, no saturation, quiet at the final rest).
+    pub stable: bool,
+    /// Plant steps with the amplifier saturated.
+    pub saturated_steps: u64,
+    /// Times the device's watchdog zeroed the force.
+    pub watchdog_trips: u64,
+    /// Events of the controller.
+    pub events: Vec<crate::runtime::Event>,
+}
+
+/// A complete run: metrics and the time series.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Metrics.
+    pub metrics: RunMetrics,
+    /// 1 kHz samples.
+    pub samples: Vec<Sample>,
+}
+
+/// Everything a run needs.
+#[derive(Clone, Debug)]
+pub struct RunSpec<'a> {
+    /// The design whose controller runs.
+    pub design: &'a Design,
+    /// Force gain override.
+    pub k_f: Option<f64>,
+    /// Device parameters of the simulated device.
+    pub device: DeviceParams,
+    /// Sensors and actuators.
+    pub sim: SimConfig,
+    /// Safety settings.
+    pub safety: SafetyConfig,
+    /// Motion.
+    pub profile: Profile,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Injected sensor fault.
+    pub fault: Option<InjectedFault>,
+    /// Stop ticking the controller during this interval `[from, to)` (watchdog test).
+    pub tick_gap: Option<(f64, f64)>,
+}
+
+/// Run one user at one reference.
+pub fn run(
+    spec: &RunSpec<'_>,
+    user: Finger,
+    reference_n: f64,
+) -> Result<Run, crate::design::DesignError> {
+    let mut dev = SimulatedDevice::new(spec.device, user, spec.sim, spec.seed)?;
+    if let Some(f) = spec.fault {
+        dev.inject(f);
+    }
+    let mut ctl = ForceController::from_design(spec.design, spec.k_f, dev.scale(), spec.safety)?;
+    let n = (spec.profile.duration_s() / spec.sim.dt_s).round() as usize;
+    let mut samples = Vec::with_capacity(n);
+    let prof = spec.profile;
+    for _ in 0..n {
+        let r = dev
+            .read()
+            .map_err(|e| crate::design::DesignError::Infeasible(e.to_string()))?;
+        let t = r.t_s;
+        let ticking = spec.tick_gap.is_none_or(|(a, b)| t < a || t >= b);
+        let cmd = if ticking {
+            let c = ctl.tick(&r, reference_n);
+            dev.write(c)
+                .map_err(|e| crate::design::DesignError::Infeasible(e.to_string()))?;
+            c
+        } else {
+            f64::NAN
+        };
+        let (v_h, phase) = prof.at(t);
+        let st = dev.state();
+        samples.push(Sample {
+            t_s: t,
+            x_h_m: st[4],
+            v_h_mps: v_h,
+            x_m_m: st[0],
+            f_des_n: reference_n,
+            f_u_n: r.force_n,
+            f_u_true_n: dev.true_finger_force(),
+            f_m_cmd_n: cmd,
+            phase,
+        });
+        dev.advance(|tm| prof.at(tm).0);
+    }
+    let mut metrics = metrics(
+        spec,
+        user,
+        reference_n,
+        &samples,
+        &ctl,
+        dev.saturated_steps(),
+    );
+    metrics.watchdog_trips = dev.watchdog_trips();
+    Ok(Run { metrics, samples })
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+fn metrics(
+    spec: &RunSpec<'_>,
+    user: Finger,
+    f_des: f64,
+    s: &[Sample],
+    ctl: &ForceController,
+    saturated_steps: u64,
+) -> RunMetrics {
+    let prof = &spec.profile;
+    let d = spec.design;
+    // Settled parts: the second half of each rest; cruise after 0.1 s at speed.
+    let settled_rest = |i: usize| -> bool {
+        if s[i].phase != Phase::Rest {
+            return false;
+        }
+        let back = (0.5 * prof.rest_s / spec.sim.dt_s) as usize;
+        i >= back && s[i - back..=i].iter().all(|x| x.phase == Phase::Rest)
+    };
+    let settled_cruise = |i: usize, ph: Phase| -> bool {
+        let back = (0.1 / spec.sim.dt_s) as usize;
+        s[i].phase == ph && i >= back && s[i - back..=i].iter().all(|x| x.phase == ph)
+    };
+    let static_err = mean(
+        (0..s.len())
+            .filter(|&i| settled_rest(i))
+            .map(|i| f_des - s[i].f_u_n),
+    );
+    let plus = mean(
+        (0..s.len())
+            .filter(|&i| settled_cruise(i, Phase::CruisePlus))
+            .map(|i| s[i].f_u_n),
+    );
+    let minus = mean(
+        (0..s.len())
+            .filter(|&i| settled_cruise(i, Phase::CruiseMinus))
+            .map(|i| s[i].f_u_n),
+    );
+    let moving_mean = mean(
+        (0..s.len())
+            .filter(|&i| {
+                settled_cruise(i, Phase::CruisePlus) || settled_cruise(i, Phase::CruiseMinus)
+            })
+            .map(|i| (f_des - s[i].f_u_n).abs()),
+    );
+    let moving_peak = s
+        .iter()
+        .filter(|x| x.phase != Phase::Rest)
+        .map(|x| (f_des - x.f_u_n).abs())
+        .fold(0.0_f64, f64::max);
+    // Quiet at the final rest: force within 0.2 N of its mean there.
+    let tail: Vec<f64> = (0..s.len())
+        .filter(|&i| settled_rest(i) && s[i].t_s > prof.duration_s() - prof.rest_s)
+        .map(|i| s[i].f_u_true_n)
+        .collect();
+    let tail_mean = mean(tail.iter().copied());
+    let quiet = !tail.is_empty() && tail.iter().all(|f| (f - tail_mean).abs() < 0.2);
+    let faulted = ctl.state() == crate::runtime::State::Fault;
+    let kvkf = d.velocity_loop.k_v * ctl.k_f();
+    let c_dev = spec.device.c_m + spec.device.c_g;
+    RunMetrics {
+        user,
+        reference_n: f_des,
+        velocity_mps: prof.velocity_mps,
+        static_error_pct: (f_des != 0.0).then(|| 100.0 * static_err / f_des),
+        static_error_n: static_err,
+        moving_mean_error_n: moving_mean,
+        moving_peak_error_n: moving_peak,
+        resistive_n_per_mps: (minus - plus) / (2.0 * prof.velocity_mps),
+        static_error_predicted_pct: {
+            // L_f(0) of the design scaled to this K_f (the filters' DC gains included).
+            let lf0 = 100.0 / d.static_error_exact_pct - 1.0;
+            100.0 / (1.0 + lf0 * ctl.k_f() / d.force_loop.k_f)
+        },
+        resistive_predicted_n_per_mps: (d.velocity_loop.k_v + c_dev) / (1.0 + kvkf),
+        stable: quiet && !faulted && saturated_steps == 0 && static_err.is_finite(),
+        saturated_steps,
+        watchdog_trips: 0,
+        events: ctl.events().to_vec(),
+    }
+}

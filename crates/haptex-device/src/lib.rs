@@ -292,6 +292,16 @@ impl Plant {
         Poly::new(vec![self.finger.m_u, self.finger.c_u, self.finger.k_u])
     }
 
+    /// Eq. 1 as `(numerator, denominator)` polynomials, unnormalised.
+    pub fn xm_over_fm_polys(&self) -> (Poly, Poly) {
+        (self.n_g(), self.characteristic())
+    }
+
+    /// Eq. 2 as `(numerator, denominator)` polynomials, unnormalised.
+    pub fn fu_over_xm_polys(&self) -> (Poly, Poly) {
+        (self.human().scale(self.device.k_t), self.n_g())
+    }
+
     /// Eq. 1, exact: `X_m/F_m`.
     pub fn xm_over_fm(&self) -> Result<Tf, ParamError> {
         Ok(Tf::from_polys(self.n_g(), self.characteristic(), None)?)

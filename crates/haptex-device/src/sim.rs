@@ -5,7 +5,7 @@
 //! Fig. 7 model, a finger whose bone the virtual user moves, and sensors and actuators as
 //! on the real device.
 //!
-//! **Integration.** The state `[x_m, v_m, x_g, v_g, x_h]` (motor, link, bone) obeys
+//! **Integration.** The state `[x_m, v_m, x_g, v_g, x_h, v_h]` (motor, link, bone) obeys
 //!
 //! ```text
 //! M_m v̇_m = F − C_m v_m − K_t (x_m − x_g)
@@ -13,11 +13,15 @@
 //! ẋ_h = v_h
 //! ```
 //!
-//! with inputs the applied motor force `F` and the bone speed `v_h`. Each control period is
-//! split into `substeps` (default 10: 10 kHz for a 1 kHz loop) over which both inputs are
-//! held; the step is the exact solution of the linear system for held inputs
-//! (`x⁺ = A_d x + B_d u` with `A_d, B_d` from the matrix exponential), so it is stable for
-//! any step and exact for a bone moving at piecewise-constant speed.
+//! with input the applied motor force `F`. The bone speed `v_h` is prescribed by the
+//! virtual user (held over each substep), or — with a [`Palm`] — the bone is the palm and
+//! forearm, a mass `M_p` on a spring `K_p` and damper `C_p` to the shoulder:
+//! `M_p v̇_h = K_u (x_g − x_h) + C_u (v_g − v_h) − K_p x_h − C_p v_h` (the low-frequency
+//! contribution the paper saw below 10 Hz). Each control period is split into `substeps`
+//! (default 10: 10 kHz for a 1 kHz loop) over which the inputs are held; the step is the
+//! exact solution of the linear system for held inputs (`x⁺ = A_d x + B_d F` with
+//! `A_d, B_d` from the matrix exponential), so it is stable for any step and exact for a
+//! bone moving at piecewise-constant speed.
 //!
 //! **Sensors and actuators** (defaults are assumptions where the paper gives no value):
 //! motor encoder of `encoder_m_per_count` (1 µm); force sensor through a 16-bit ADC over
@@ -204,8 +208,31 @@ pub enum InjectedFault {
     },
 }
 
-const NX: usize = 5;
-const NU: usize = 2;
+const NX: usize = 6;
+const NU: usize = 1;
+
+/// The palm and forearm behind the finger (an assumption of this simulator; defaults give
+/// a mode near 3.9 Hz).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Palm {
+    /// Mass of palm and forearm seen at the fingertip, kg.
+    pub m_p: f64,
+    /// Stiffness to the shoulder, N/m.
+    pub k_p: f64,
+    /// Damping to the shoulder, N s/m.
+    pub c_p: f64,
+}
+
+impl Default for Palm {
+    fn default() -> Self {
+        Palm {
+            m_p: 0.5,
+            k_p: 300.0,
+            c_p: 15.0,
+        }
+    }
+}
 
 /// The simulated one-DOF device with a user's finger on it.
 #[derive(Clone, Debug)]
@@ -228,7 +255,7 @@ pub struct SimulatedDevice {
     rng: ChaCha8Rng,
     last_adc: i32,
     fault: Option<InjectedFault>,
-    bone_v: f64,
+    palm: Option<Palm>,
 }
 
 impl SimulatedDevice {
@@ -239,7 +266,33 @@ impl SimulatedDevice {
         cfg: SimConfig,
         seed: u64,
     ) -> Result<Self, ParamError> {
+        Self::with_palm(device, finger, cfg, seed, None)
+    }
+
+    /// As [`SimulatedDevice::new`], with the bone replaced by a palm/forearm mode.
+    pub fn with_palm(
+        device: DeviceParams,
+        finger: Finger,
+        cfg: SimConfig,
+        seed: u64,
+        palm: Option<Palm>,
+    ) -> Result<Self, ParamError> {
         device.validate()?;
+        if let Some(p) = palm {
+            for (key, v) in [
+                ("palm.m_p", p.m_p),
+                ("palm.k_p", p.k_p),
+                ("palm.c_p", p.c_p),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(ParamError::NotPhysical {
+                        key: key.into(),
+                        value: v,
+                        why: "it must be finite and > 0",
+                    });
+                }
+            }
+        }
         cfg.validate()?;
         crate::Plant::new(device, finger)?;
         let h = cfg.dt_s / cfg.substeps as f64;
@@ -255,9 +308,15 @@ impl SimulatedDevice {
         a[(3, 2)] = -(device.k_t + finger.k_u) / mg;
         a[(3, 3)] = -(device.c_g + finger.c_u) / mg;
         a[(3, 4)] = finger.k_u / mg;
+        a[(3, 5)] = finger.c_u / mg;
+        a[(4, 5)] = 1.0;
+        if let Some(p) = palm {
+            a[(5, 2)] = finger.k_u / p.m_p;
+            a[(5, 3)] = finger.c_u / p.m_p;
+            a[(5, 4)] = -(finger.k_u + p.k_p) / p.m_p;
+            a[(5, 5)] = -(finger.c_u + p.c_p) / p.m_p;
+        }
         b[(1, 0)] = 1.0 / device.m_m;
-        b[(3, 1)] = finger.c_u / mg;
-        b[(4, 1)] = 1.0;
         // Exact discretisation for held inputs: exp([[A, B], [0, 0]] h).
         let mut m = SMatrix::<f64, { NX + NU }, { NX + NU }>::zeros();
         m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(a * h));
@@ -283,7 +342,7 @@ impl SimulatedDevice {
             rng: ChaCha8Rng::seed_from_u64(seed),
             last_adc: 0,
             fault: None,
-            bone_v: 0.0,
+            palm,
         })
     }
 
@@ -302,9 +361,14 @@ impl SimulatedDevice {
         self.t
     }
 
-    /// True state `[x_m, v_m, x_g, v_g, x_h]`.
+    /// True state `[x_m, v_m, x_g, v_g, x_h]` (bone speed: [`SimulatedDevice::bone_speed`]).
     pub fn state(&self) -> [f64; 5] {
         [self.x[0], self.x[1], self.x[2], self.x[3], self.x[4]]
+    }
+
+    /// Bone speed, m/s.
+    pub fn bone_speed(&self) -> f64 {
+        self.x[5]
     }
 
     /// Force currently applied by the amplifier, N.
@@ -328,7 +392,7 @@ impl SimulatedDevice {
         let f = &self.finger;
         let [xm, _vm, xg, vg, xh] = self.state();
         let mg = d.m_g + f.m_u;
-        let vh = self.bone_v;
+        let vh = self.x[5];
         let a_g = (d.k_t * (xm - xg) - d.c_g * vg - f.c_u * (vg - vh) - f.k_u * (xg - xh)) / mg;
         f.m_u * a_g + f.c_u * (vg - vh) + f.k_u * (xg - xh)
     }
@@ -341,7 +405,7 @@ impl SimulatedDevice {
     }
 
     /// Advance one control period with the bone moving at `bone_speed(t)` m/s, sampled at
-    /// the middle of each substep. Applies the command pipeline (delay), the watchdog and
+    /// the middle of each substep (ignored with a palm: the palm moves by itself). Applies the command pipeline (delay), the watchdog and
     /// the amplifier saturation.
     pub fn advance(&mut self, bone_speed: impl Fn(f64) -> f64) {
         let h = self.cfg.dt_s / self.cfg.substeps as f64;
@@ -363,10 +427,11 @@ impl SimulatedDevice {
             if cmd.abs() > lim {
                 self.saturated_steps += 1;
             }
-            let tm = self.t + (k as f64 + 0.5) * h;
-            let vh = bone_speed(tm);
-            self.bone_v = vh;
-            let u = SVector::<f64, NU>::new(f, vh);
+            if self.palm.is_none() {
+                let tm = self.t + (k as f64 + 0.5) * h;
+                self.x[5] = bone_speed(tm);
+            }
+            let u = SVector::<f64, NU>::new(f);
             self.x = self.ad * self.x + self.bd * u;
         }
         self.t += self.cfg.dt_s;

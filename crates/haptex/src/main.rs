@@ -2,6 +2,7 @@
 
 mod design_cmd;
 mod fieldtest_cmd;
+mod identify_cmd;
 mod plot;
 
 use anyhow::Result;
@@ -28,6 +29,9 @@ enum Command {
     /// Replay the paper's field test (Sec. 6, Fig. 14) on the simulated device: virtual
     /// users move back and forth at constant speed against a constant desired force.
     Fieldtest(fieldtest_cmd::FieldtestArgs),
+    /// Identify the device and the users (paper Sec. 4): PRBS experiments (simulated, or
+    /// recorded logs with --input), empirical transfer functions, and the fit of Eqs. 1-2.
+    Identify(identify_cmd::IdentifyArgs),
 }
 
 /// Options of `haptex design`.
@@ -66,6 +70,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Design(a) => design_cmd::run(&a),
         Command::Fieldtest(a) => fieldtest_cmd::run_cmd(&a),
+        Command::Identify(a) => identify_cmd::run_cmd(&a),
     }
 }
 

@@ -304,3 +304,86 @@ fn fieldtest_rejects_bad_flags() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn identify_closes_the_loop_with_design_and_fieldtest() {
+    let dir = tmpdir("identify");
+    let params = dir.join("identified.toml");
+    let out = haptex(&[
+        "identify",
+        "--json",
+        "--users",
+        "3",
+        "--out",
+        dir.join("out").to_str().expect("utf8"),
+        "--write-params",
+        params.to_str().expect("utf8"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    for k in ["k_t", "c_m", "c_g", "m_m", "m_g"] {
+        for f in ["estimate", "std_error", "truth"] {
+            assert!(v["device"][k][f].is_number(), "device.{k}.{f}");
+        }
+    }
+    let users = v["users"].as_array().expect("users");
+    assert_eq!(users.len(), 3);
+    for k in ["k_u", "c_u", "m_u"] {
+        assert!(users[2][k]["estimate"].is_number(), "users[].{k}");
+    }
+    assert!(v["s_g_hz"]["estimate"].is_number() && v["s_r_hz"]["estimate"].is_number());
+    assert!(dir.join("out/fig9_xm_over_fm.svg").exists());
+    assert!(dir.join("out/fig10_fu_over_xm.svg").exists());
+    let p = params.to_str().expect("utf8");
+    let d = haptex(&["design", "--json", "--params", p]);
+    assert!(d.status.success(), "{}", String::from_utf8_lossy(&d.stderr));
+    let dv: Value = serde_json::from_slice(&d.stdout).expect("json");
+    let kt = dv["plant"]["device"]["k_t"].as_f64().expect("k_t");
+    assert!((kt - v["device"]["k_t"]["estimate"].as_f64().expect("est")).abs() < 1e-6);
+    let f = haptex(&["fieldtest", "--params", p, "--users", "1", "--cycles", "1"]);
+    assert!(f.status.success(), "{}", String::from_utf8_lossy(&f.stderr));
+    // And a recorded log goes through --input.
+    let log = dir.join("out/log_user1.csv");
+    let i = haptex(&["identify", "--json", "--input", log.to_str().expect("utf8")]);
+    assert!(i.status.success(), "{}", String::from_utf8_lossy(&i.stderr));
+    let iv: Value = serde_json::from_slice(&i.stdout).expect("json");
+    let a = iv["device"]["k_t"]["estimate"].as_f64().expect("k_t");
+    assert!((a - 37.7e3).abs() < 0.05 * 37.7e3, "K_t from the log: {a}");
+    assert!(
+        iv["device"]["k_t"]["truth"].is_null(),
+        "a recorded log has no truth"
+    );
+}
+
+#[test]
+fn identify_bad_log_leaves_nothing_behind() {
+    let dir = tmpdir("badlog");
+    let log = dir.join("bad.csv");
+    let mut text = String::from("t_s,f_m_n,x_m_m\n");
+    for k in 0..5000 {
+        text.push_str(&format!("{},1,0\n", k as f64 * 1e-3));
+    }
+    std::fs::write(&log, text).expect("write");
+    let params = dir.join("p.toml");
+    let out = haptex(&[
+        "identify",
+        "--input",
+        log.to_str().expect("utf8"),
+        "--write-params",
+        params.to_str().expect("utf8"),
+        "--out",
+        dir.join("o").to_str().expect("utf8"),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("f_u_n") && err.contains("bad.csv"), "{err}");
+    assert!(!params.exists(), "no parameter file after a failure");
+    assert!(
+        !dir.join("o").exists(),
+        "no output directory after a failure"
+    );
+}

@@ -1,0 +1,349 @@
+//! Parametric identification of the device and the users (paper Sec. 4).
+//!
+//! Data: for the set-1 user the estimate of `X_m/F_m` (Eq. 1); for every user of set 2 the
+//! estimate of `F_u/X_m` (Eq. 2), taken as the ratio of the two input-referenced estimates
+//! `(F_u/F_m)/(X_m/F_m)`. Both are hold-compensated (see [`crate::spectral`]).
+//!
+//! What each equation identifies: Eq. 1 depends on `M_m`, `M_g + M_u`, `C_m`, `C_g + C_u`,
+//! `K_t` and `K_u`; Eq. 2 on `M_u, C_u, K_u` through its numerator and on `M_g, C_g, K_t`
+//! through `N_g`. Together they determine all of
+//! `θ = (M_m, M_g, K_t, C_m, C_g, {K_u, C_u, M_u} per user)`.
+//!
+//! 1. **Initial guess, linear.** On the low band of Eq. 1 the plant is the rigid body on
+//!    the finger spring, `1/G ≈ K − M_tot ω² + j C_tot ω`: linear least squares gives
+//!    `K_u`, `M_tot`, `C_tot` (the paper's low-frequency asymptote `1/K_u`). The
+//!    anti-resonance of Eq. 1 gives `s_g`, hence `K_t = (M_tot − M_m) s_g²` with the CAD
+//!    motor mass (the paper validates `K_t` through `s_g`). For each user, Eq. 2 multiplied
+//!    out, `M_u (G − K_t) s² + C_u (G − K_t) s + K_u (G − K_t) = −G (M_g s² + C_g s + K_t)`,
+//!    is linear in `(M_u, C_u, K_u)`.
+//! 2. **Weighted nonlinear least squares** on the complex responses: residuals
+//!    `w_k · ln(G_model/Ĝ)` (real part: log magnitude; imaginary part: phase), with
+//!    `w_k² = γ²/(1 − γ²)` from the coherence, parameters in log scale (positive), by
+//!    Levenberg–Marquardt. Standard errors from the Jacobian at the optimum.
+
+use crate::lm::levenberg_marquardt;
+use crate::spectral::Estimate;
+use haptex_device::{DeviceParams, Finger, Plant};
+use num_complex::Complex64;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// An estimate with its standard error and, when known, the truth.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Param {
+    /// Estimate.
+    pub estimate: f64,
+    /// Standard error (1σ).
+    pub std_error: f64,
+    /// True value (simulated experiments only).
+    pub truth: Option<f64>,
+}
+
+/// Identified device.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DeviceEstimate {
+    /// Transmission stiffness, N/m.
+    pub k_t: Param,
+    /// Motor damping, N s/m.
+    pub c_m: Param,
+    /// Link damping, N s/m.
+    pub c_g: Param,
+    /// Motor mass, kg.
+    pub m_m: Param,
+    /// Link mass, kg.
+    pub m_g: Param,
+}
+
+/// Identified user.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UserEstimate {
+    /// Finger stiffness, N/m.
+    pub k_u: Param,
+    /// Finger damping, N s/m.
+    pub c_u: Param,
+    /// Finger mass, kg.
+    pub m_u: Param,
+}
+
+/// The whole identification.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Identified {
+    /// Device.
+    pub device: DeviceEstimate,
+    /// Users (set 2), the first is the set-1 user.
+    pub users: Vec<UserEstimate>,
+    /// `s_g` of the set-1 user from the estimates, Hz.
+    pub s_g_hz: Param,
+    /// `s_r` of the set-1 user from the estimates, Hz.
+    pub s_r_hz: Param,
+    /// The linear initial guess (device `k_t, c_m, c_g`; first user `k_u, c_u, m_u`).
+    pub initial_guess: Vec<f64>,
+    /// RMS of the log-residuals (dimensionless: ~relative error).
+    pub rms_residual: f64,
+    /// LM iterations.
+    pub iterations: usize,
+    /// Fit band, Hz.
+    pub band_hz: (f64, f64),
+}
+
+/// Errors of the fit.
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    /// Not enough data in the band.
+    #[error("{0}")]
+    NoData(String),
+    /// A model could not be built from the parameters.
+    #[error(transparent)]
+    Param(#[from] haptex_device::ParamError),
+}
+
+fn plant(p: &[f64], user: usize) -> Option<Plant> {
+    let e = |i: usize| p[i].exp();
+    let device = DeviceParams {
+        m_m: e(0),
+        m_g: e(1),
+        k_t: e(2),
+        c_m: e(3),
+        c_g: e(4),
+    };
+    let finger = Finger {
+        k_u: e(5 + 3 * user),
+        c_u: e(6 + 3 * user),
+        m_u: e(7 + 3 * user),
+    };
+    Plant::new(device, finger).ok()
+}
+
+fn weights(e: &Estimate) -> Vec<f64> {
+    e.coherence
+        .iter()
+        .map(|&c| (c / (1.0 - c + 1e-4)).sqrt().min(100.0))
+        .collect()
+}
+
+fn jw(f: f64) -> Complex64 {
+    Complex64::new(0.0, 2.0 * PI * f)
+}
+
+/// Identify from the set-1 estimate of `X_m/F_m` and the set-2 estimates of `F_u/X_m`
+/// (the first of which is the set-1 user). `cad` gives the motor and link masses used in
+/// the initial guess; everything is then fitted.
+pub fn identify(
+    set1: &Estimate,
+    set2: &[Estimate],
+    cad: &DeviceParams,
+    band: (f64, f64),
+) -> Result<Identified, FitError> {
+    let s1 = set1.band(band.0, band.1);
+    let s2: Vec<Estimate> = set2.iter().map(|e| e.band(band.0, band.1)).collect();
+    if s1.f_hz.len() < 20 || s2.is_empty() || s2.iter().any(|e| e.f_hz.len() < 20) {
+        return Err(FitError::NoData(format!(
+            "fewer than 20 frequencies with excitation in {}–{} Hz",
+            band.0, band.1
+        )));
+    }
+    // --- Linear initial guess from Eq. 1: low band (when the band reaches below 8 Hz;
+    // otherwise the CAD masses with a nominal finger mass and damping).
+    let lf: Vec<usize> = (0..s1.f_hz.len()).filter(|&i| s1.f_hz[i] <= 8.0).collect();
+    let (k_eff, m_tot, c_tot) = if lf.len() >= 3 {
+        // Re(1/G) = K − M ω², Im(1/G) = C ω.
+        let (mut a11, mut a12, mut a22, mut b1, mut b2, mut cn, mut cd) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for &i in &lf {
+            let w = 2.0 * PI * s1.f_hz[i];
+            let inv = 1.0 / s1.g[i];
+            a11 += 1.0;
+            a12 += -w * w;
+            a22 += w.powi(4);
+            b1 += inv.re;
+            b2 += -w * w * inv.re;
+            cn += w * inv.im;
+            cd += w * w;
+        }
+        let det = a11 * a22 - a12 * a12;
+        (
+            (b1 * a22 - a12 * b2) / det,
+            ((a11 * b2 - a12 * b1) / det).max(cad.m_m + cad.m_g),
+            (cn / cd).max(1e-3),
+        )
+    } else {
+        (100.0, cad.m_m + cad.m_g + 0.05, cad.c_m + cad.c_g + 2.7)
+    };
+    // Anti-resonance of Eq. 1 between 10 and 100 Hz.
+    let ig = (0..s1.f_hz.len())
+        .filter(|&i| s1.f_hz[i] >= 10.0 && s1.f_hz[i] <= 100.0)
+        .min_by(|&a, &b| s1.g[a].norm().total_cmp(&s1.g[b].norm()))
+        .ok_or_else(|| FitError::NoData("no data between 10 and 100 Hz".into()))?;
+    let wg = 2.0 * PI * s1.f_hz[ig];
+    let m_gu = (m_tot - cad.m_m).max(1e-3);
+    let k_t0 = m_gu * wg * wg;
+    let k_u0 = if k_t0 > k_eff {
+        k_eff * k_t0 / (k_t0 - k_eff)
+    } else {
+        k_eff
+    };
+    let c_m0 = 0.1 * c_tot;
+    let c_g0 = 0.8 * c_tot;
+    // Eq. 2, per user: linear in (M_u, C_u, K_u) given K_t, M_g, C_g.
+    let mut users0 = Vec::new();
+    for e in &s2 {
+        let mut ata = nalgebra::Matrix3::<f64>::zeros();
+        let mut atb = nalgebra::Vector3::<f64>::zeros();
+        for (k, (&f, &g)) in e.f_hz.iter().zip(&e.g).enumerate() {
+            let s = jw(f);
+            let wgt = 1.0 / g.norm().max(1e-12) * weights(e)[k].max(1e-3);
+            let cols = [(g - k_t0) * s * s, (g - k_t0) * s, g - k_t0];
+            let rhs = -g * (cad.m_g * s * s + c_g0 * s + k_t0);
+            for part in 0..2 {
+                let pick = |z: Complex64| if part == 0 { z.re } else { z.im };
+                let row = nalgebra::Vector3::new(pick(cols[0]), pick(cols[1]), pick(cols[2])) * wgt;
+                ata += row * row.transpose();
+                atb += row * (pick(rhs) * wgt);
+            }
+        }
+        let x = ata
+            .lu()
+            .solve(&atb)
+            .unwrap_or(nalgebra::Vector3::new(0.05, 2.0, k_u0));
+        users0.push((x[2].max(1.0), x[1].max(0.05), x[0].max(1e-3)));
+    }
+    let mut p0 = vec![cad.m_m.ln(), cad.m_g.ln(), k_t0.ln(), c_m0.ln(), c_g0.ln()];
+    for &(k, c, m) in &users0 {
+        p0.extend([k.ln(), c.ln(), m.ln()]);
+    }
+    let w1 = weights(&s1);
+    let w2: Vec<Vec<f64>> = s2.iter().map(weights).collect();
+    let residuals = |p: &[f64], r: &mut Vec<f64>| {
+        r.clear();
+        let push = |r: &mut Vec<f64>, model: Complex64, meas: Complex64, w: f64| {
+            let d = (model / meas).ln();
+            if d.re.is_finite() && d.im.is_finite() {
+                r.push(w * d.re);
+                r.push(w * d.im);
+            } else {
+                r.push(1e3);
+                r.push(1e3);
+            }
+        };
+        let Some(pl) = plant(p, 0) else {
+            r.resize(
+                2 * (s1.f_hz.len() + s2.iter().map(|e| e.f_hz.len()).sum::<usize>()),
+                1e3,
+            );
+            return;
+        };
+        let (n1, d1) = pl.xm_over_fm_polys();
+        for (k, (&f, &g)) in s1.f_hz.iter().zip(&s1.g).enumerate() {
+            let s = jw(f);
+            push(r, n1.eval_c(s) / d1.eval_c(s), g, w1[k]);
+        }
+        for (u, e) in s2.iter().enumerate() {
+            let Some(pu) = plant(p, u) else {
+                r.resize(r.len() + 2 * e.f_hz.len(), 1e3);
+                continue;
+            };
+            let (n2, d2) = pu.fu_over_xm_polys();
+            for (k, (&f, &g)) in e.f_hz.iter().zip(&e.g).enumerate() {
+                let s = jw(f);
+                push(r, n2.eval_c(s) / d2.eval_c(s), g, w2[u][k]);
+            }
+        }
+    };
+    let res = levenberg_marquardt(residuals, &p0, 200);
+    let par = |i: usize| Param {
+        estimate: res.p[i].exp(),
+        std_error: res.p[i].exp() * res.std_error[i],
+        truth: None,
+    };
+    let device = DeviceEstimate {
+        m_m: par(0),
+        m_g: par(1),
+        k_t: par(2),
+        c_m: par(3),
+        c_g: par(4),
+    };
+    let users: Vec<UserEstimate> = (0..s2.len())
+        .map(|u| UserEstimate {
+            k_u: par(5 + 3 * u),
+            c_u: par(6 + 3 * u),
+            m_u: par(7 + 3 * u),
+        })
+        .collect();
+    // s_g and s_r with first-order error propagation in log space (independent terms).
+    let rel = |i: usize| res.std_error[i];
+    let (mm, mg, kt, mu) = (
+        device.m_m.estimate,
+        device.m_g.estimate,
+        device.k_t.estimate,
+        users[0].m_u.estimate,
+    );
+    let s_g = (kt / (mg + mu)).sqrt() / (2.0 * PI);
+    let s_g_rel = 0.5
+        * (rel(2).powi(2) + (mg / (mg + mu) * rel(1)).powi(2) + (mu / (mg + mu) * rel(7)).powi(2))
+            .sqrt();
+    let m_r = mm * (mg + mu) / (mm + mg + mu);
+    let s_r = (kt / m_r).sqrt() / (2.0 * PI);
+    let s_r_rel = 0.5 * (rel(2).powi(2) + rel(0).powi(2)).sqrt();
+    Ok(Identified {
+        device,
+        users,
+        s_g_hz: Param {
+            estimate: s_g,
+            std_error: s_g * s_g_rel,
+            truth: None,
+        },
+        s_r_hz: Param {
+            estimate: s_r,
+            std_error: s_r * s_r_rel,
+            truth: None,
+        },
+        initial_guess: vec![k_t0, c_m0, c_g0, users0[0].0, users0[0].1, users0[0].2],
+        rms_residual: (res.ssr / res.n.max(1) as f64).sqrt(),
+        iterations: res.iterations,
+        band_hz: band,
+    })
+}
+
+impl Identified {
+    /// Attach the true values of a simulation.
+    pub fn with_truth(mut self, device: &DeviceParams, users: &[Finger]) -> Self {
+        self.device.k_t.truth = Some(device.k_t);
+        self.device.c_m.truth = Some(device.c_m);
+        self.device.c_g.truth = Some(device.c_g);
+        self.device.m_m.truth = Some(device.m_m);
+        self.device.m_g.truth = Some(device.m_g);
+        for (e, u) in self.users.iter_mut().zip(users) {
+            e.k_u.truth = Some(u.k_u);
+            e.c_u.truth = Some(u.c_u);
+            e.m_u.truth = Some(u.m_u);
+        }
+        if let Some(p) = users.first().and_then(|u| Plant::new(*device, *u).ok()) {
+            self.s_g_hz.truth = Some(p.s_g() / (2.0 * PI));
+            self.s_r_hz.truth = Some(p.s_r() / (2.0 * PI));
+        }
+        self
+    }
+
+    /// The identified device.
+    pub fn device_params(&self) -> DeviceParams {
+        DeviceParams {
+            m_m: self.device.m_m.estimate,
+            m_g: self.device.m_g.estimate,
+            k_t: self.device.k_t.estimate,
+            c_m: self.device.c_m.estimate,
+            c_g: self.device.c_g.estimate,
+        }
+    }
+
+    /// The identified users.
+    pub fn fingers(&self) -> Vec<Finger> {
+        self.users
+            .iter()
+            .map(|u| Finger {
+                k_u: u.k_u.estimate,
+                c_u: u.c_u.estimate,
+                m_u: u.m_u.estimate,
+            })
+            .collect()
+    }
+}

@@ -98,17 +98,42 @@ pub fn zoh(f_hz: f64, dt: f64) -> Complex64 {
     (Complex64::new(1.0, 0.0) - Complex64::from_polar(1.0, -wt)) / Complex64::new(0.0, wt)
 }
 
+/// Real FFTs of two records of the same length with one plan.
+pub fn rfft_pair(u: &[f64], y: &[f64]) -> (Vec<Complex64>, Vec<Complex64>) {
+    let n = u.len().min(y.len());
+    if n == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    let mut planner = RealFftPlanner::<f64>::new();
+    let r2c = planner.plan_fft_forward(n);
+    let mut scratch = r2c.make_scratch_vec();
+    let mut buf = u[..n].to_vec();
+    let mut out = r2c.make_output_vec();
+    let mut run =
+        |x: &[f64], buf: &mut Vec<f64>, out: &mut Vec<realfft::num_complex::Complex<f64>>| {
+            buf.copy_from_slice(&x[..n]);
+            if r2c.process_with_scratch(buf, out, &mut scratch).is_err() {
+                return Vec::new();
+            }
+            out.iter()
+                .map(|c| Complex64::new(c.re, c.im))
+                .collect::<Vec<_>>()
+        };
+    let a = run(u, &mut buf, &mut out);
+    let b = run(y, &mut buf, &mut out);
+    (a, b)
+}
+
 /// Raw ETFE at the bins where the input has power (above `1e-12` of its peak), excluding DC.
 pub fn etfe(u: &[f64], y: &[f64], dt: f64) -> Estimate {
     let n = u.len().min(y.len());
-    let uu = rfft(&u[..n]);
-    let yy = rfft(&y[..n]);
+    let (uu, yy) = rfft_pair(&u[..n], &y[..n]);
     let pmax = uu.iter().skip(1).map(|c| c.norm_sqr()).fold(0.0, f64::max);
     let df = 1.0 / (n as f64 * dt);
     let mut e = Estimate {
-        f_hz: Vec::new(),
-        g: Vec::new(),
-        coherence: Vec::new(),
+        f_hz: Vec::with_capacity(uu.len()),
+        g: Vec::with_capacity(uu.len()),
+        coherence: Vec::with_capacity(uu.len()),
     };
     for k in 1..uu.len() {
         if uu[k].norm_sqr() > 1e-12 * pmax {
@@ -135,41 +160,49 @@ fn hamming(m: usize) -> Vec<f64> {
 /// the bins where the (smoothed) input power is above `1e-12` of its peak.
 pub fn etfe_smoothed(u: &[f64], y: &[f64], dt: f64, m: usize) -> Estimate {
     let n = u.len().min(y.len());
-    let uu = rfft(&u[..n]);
-    let yy = rfft(&y[..n]);
+    let (uu, yy) = rfft_pair(&u[..n], &y[..n]);
     let w = hamming(m);
     let nb = uu.len();
-    let cross: Vec<Complex64> = yy.iter().zip(&uu).map(|(y, u)| y * u.conj()).collect();
-    let pow: Vec<f64> = uu.iter().map(|u| u.norm_sqr()).collect();
-    let df = 1.0 / (n as f64 * dt);
-    let mut num = vec![Complex64::new(0.0, 0.0); nb];
-    let mut den = vec![0.0; nb];
+    // Cross spectrum and input power interleaved as [re, im, power] per bin, DC zeroed
+    // (excluded from the sums), padded by m bins on each side so the window stays inside.
+    let mut x = vec![0.0; 3 * (nb + 2 * m)];
     for k in 1..nb {
-        let mut s = Complex64::new(0.0, 0.0);
-        let mut d = 0.0;
-        for (j, &wj) in w.iter().enumerate() {
-            // Bin k − (j − m), skipping DC and bins outside the spectrum.
-            let idx = k as isize + j as isize - m as isize;
-            if idx < 1 || idx >= nb as isize {
-                continue;
-            }
-            let i = idx as usize;
-            s += cross[i] * wj;
-            d += pow[i] * wj;
-        }
-        num[k] = s;
-        den[k] = d;
+        let c = yy[k] * uu[k].conj();
+        let o = 3 * (k + m);
+        x[o] = c.re;
+        x[o + 1] = c.im;
+        x[o + 2] = uu[k].norm_sqr();
     }
-    let dmax = den.iter().copied().fold(0.0, f64::max);
+    drop(uu);
+    drop(yy);
+    let df = 1.0 / (n as f64 * dt);
+    let mut acc = vec![0.0; 3 * nb];
+    // Blocked multiply-adds, one window tap at a time over a cache-sized block of bins:
+    // acc[k] = Σ_j w[j] x[k + j] (padded coordinates).
+    const BLOCK: usize = 1024;
+    let mut start = 0;
+    while start < nb {
+        let end = (start + BLOCK).min(nb);
+        let out = &mut acc[3 * start..3 * end];
+        for (j, &wj) in w.iter().enumerate() {
+            let src = &x[3 * (start + j)..3 * (end + j)];
+            for (o, v) in out.iter_mut().zip(src) {
+                *o += wj * v;
+            }
+        }
+        start = end;
+    }
+    let dmax = (0..nb).map(|k| acc[3 * k + 2]).fold(0.0, f64::max);
     let mut e = Estimate {
-        f_hz: Vec::new(),
-        g: Vec::new(),
-        coherence: Vec::new(),
+        f_hz: Vec::with_capacity(nb),
+        g: Vec::with_capacity(nb),
+        coherence: Vec::with_capacity(nb),
     };
     for k in 1..nb {
-        if den[k] > 1e-12 * dmax {
+        let d = acc[3 * k + 2];
+        if d > 1e-12 * dmax {
             e.f_hz.push(k as f64 * df);
-            e.g.push(num[k] / den[k]);
+            e.g.push(Complex64::new(acc[3 * k], acc[3 * k + 1]) / d);
             e.coherence.push(1.0);
         }
     }

@@ -160,11 +160,63 @@ impl DesignOptions {
         pos("gm_min_db", self.gm_min_db)?;
         pos("dt_s", self.dt_s)?;
         pos("sweep_beyond_max", self.sweep_beyond_max)?;
-        if self.sweep_points < 2 {
+        if self.sweep_points < 2 || self.sweep_points > 200 {
             return Err(DesignError::Option {
                 key: "sweep_points",
                 value: self.sweep_points as f64,
-                why: "a sweep needs at least 2 users",
+                why: "a sweep needs between 2 and 200 users",
+            });
+        }
+        if self.search.max_order == 0 || self.search.max_order > 12 {
+            return Err(DesignError::Option {
+                key: "search.max_order",
+                value: self.search.max_order as f64,
+                why: "the search tries orders 1 to at most 12",
+            });
+        }
+        for (key, list) in [
+            (
+                "search.chebyshev1_ripples_db",
+                &self.search.chebyshev1_ripples_db,
+            ),
+            (
+                "search.elliptic_ripples_db",
+                &self.search.elliptic_ripples_db,
+            ),
+        ] {
+            if list.len() > 20
+                || list
+                    .iter()
+                    .any(|r| !(r.is_finite() && *r > 0.0 && *r < 20.0))
+            {
+                return Err(DesignError::Option {
+                    key,
+                    value: list
+                        .iter()
+                        .copied()
+                        .find(|r| !(r.is_finite() && *r > 0.0 && *r < 20.0))
+                        .unwrap_or(list.len() as f64),
+                    why: "ripples must be finite, between 0 and 20 dB, at most 20 of them",
+                });
+            }
+        }
+        if self.search.stop_band_extra_db.len() > 20
+            || self
+                .search
+                .stop_band_extra_db
+                .iter()
+                .any(|e| !(e.is_finite() && *e >= 0.0 && *e <= 100.0))
+        {
+            return Err(DesignError::Option {
+                key: "search.stop_band_extra_db",
+                value: self
+                    .search
+                    .stop_band_extra_db
+                    .iter()
+                    .copied()
+                    .find(|e| !(e.is_finite() && *e >= 0.0 && *e <= 100.0))
+                    .unwrap_or(self.search.stop_band_extra_db.len() as f64),
+                why: "extra stop-band depths must be finite, 0 to 100 dB, at most 20 of them",
             });
         }
         if self.fv1_order == 0 || self.fv1_order > haptex_lti::filters::MAX_ORDER {

@@ -108,19 +108,22 @@ pub fn rfft_pair(u: &[f64], y: &[f64]) -> (Vec<Complex64>, Vec<Complex64>) {
     let r2c = planner.plan_fft_forward(n);
     let mut scratch = r2c.make_scratch_vec();
     let mut buf = u[..n].to_vec();
-    let mut out = r2c.make_output_vec();
-    let mut run =
-        |x: &[f64], buf: &mut Vec<f64>, out: &mut Vec<realfft::num_complex::Complex<f64>>| {
-            buf.copy_from_slice(&x[..n]);
-            if r2c.process_with_scratch(buf, out, &mut scratch).is_err() {
-                return Vec::new();
-            }
-            out.iter()
-                .map(|c| Complex64::new(c.re, c.im))
-                .collect::<Vec<_>>()
-        };
-    let a = run(u, &mut buf, &mut out);
-    let b = run(y, &mut buf, &mut out);
+    let mut a = r2c.make_output_vec();
+    let mut b = r2c.make_output_vec();
+    // Lengths match the plan, so processing cannot fail; an empty result signals it did.
+    if r2c
+        .process_with_scratch(&mut buf, &mut a, &mut scratch)
+        .is_err()
+    {
+        return (Vec::new(), Vec::new());
+    }
+    buf.copy_from_slice(&y[..n]);
+    if r2c
+        .process_with_scratch(&mut buf, &mut b, &mut scratch)
+        .is_err()
+    {
+        return (Vec::new(), Vec::new());
+    }
     (a, b)
 }
 

@@ -1,0 +1,160 @@
+//! The shipped library loads; bad files fail with the file, key and value named; the
+//! virtual KES-F tests recover every shipped fabric's parameters.
+
+use haptex_cloth::fabric::{EMBEDDED, import_csv, parse_fabric};
+use haptex_cloth::{Library, kes};
+
+#[test]
+fn every_shipped_fabric_loads() {
+    let lib = Library::embedded().expect("library");
+    assert_eq!(lib.fabrics.len(), EMBEDDED.len());
+    assert!(lib.fabrics.len() >= 16);
+    for f in lib.fabrics.values() {
+        assert_eq!(f.params.len(), 18, "{}", f.name);
+        for (k, v) in &f.params {
+            assert!(v.warp.is_finite() && v.weft.is_finite(), "{} {k}", f.name);
+        }
+    }
+}
+
+fn royal() -> String {
+    EMBEDDED
+        .iter()
+        .find(|(n, _)| *n == "royal-target")
+        .map(|(_, t)| t.to_string())
+        .expect("royal-target")
+}
+
+fn fails(text: &str, needles: &[&str]) {
+    let e = parse_fabric(text, "x.toml", "royal-target", "test").expect_err("must fail");
+    let s = e.to_string();
+    for n in needles {
+        assert!(s.contains(n), "message {s:?} lacks {n:?}");
+    }
+    assert!(s.starts_with("x.toml: "), "{s}");
+}
+
+#[test]
+fn invalid_files_fail_cleanly() {
+    let t = royal();
+    // Unknown top-level key.
+    fails(
+        &format!("colour = \"blue\"\n{t}"),
+        &["colour", "unknown key"],
+    );
+    // Unknown parameter key.
+    fails(
+        &t.replace(
+            "W = { value = 22.0, unit",
+            "W = { value = 22.0, note = 1, unit",
+        ),
+        &["params.W.note", "unknown key"],
+    );
+    // Missing parameter.
+    let no_smd: String = t
+        .lines()
+        .filter(|l| !l.starts_with("SMD"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    fails(&no_smd, &["params.SMD", "missing parameter"]);
+    // Out of range (a fraction given for a percent).
+    fails(
+        &t.replace("EMT = { warp = 10.21", "EMT = { warp = 0.1021"),
+        &["params.EMT.warp", "0.1021", "outside"],
+    );
+    // Wrong unit string.
+    fails(
+        &t.replace("unit = \"mg/cm2\"", "unit = \"g/m2\""),
+        &["params.W.unit", "g/m2"],
+    );
+    // Identity broken (WT without the matching LT and EMT).
+    fails(
+        &t.replace("WT = { warp = 24.13", "WT = { warp = 34.13"),
+        &["params.WT.warp", "34.13"],
+    );
+    // Name not the file stem.
+    fails(
+        &t.replace("name = \"royal-target\"", "name = \"royal\""),
+        &["name", "royal"],
+    );
+    // Measured with a rule.
+    fails(
+        &t.replace(
+            "provenance = \"converted\", rule = \"Wang density",
+            "provenance = \"measured\", rule = \"Wang density",
+        ),
+        &["params.W.rule", "not allowed"],
+    );
+    // Not TOML at all.
+    fails("this is [not toml", &["TOML"]);
+}
+
+#[test]
+fn virtual_kes_tests_recover_every_fabric() {
+    let lib = Library::embedded().expect("library");
+    for f in lib.fabrics.values() {
+        let r = kes::run(f);
+        for (k, v) in &r.params {
+            let tol = match k.split('.').next().unwrap_or("") {
+                "EMT" | "LT" | "WT" | "RT" => 0.05,
+                "B" | "2HB" | "G" | "2HG" | "2HG5" | "bending_length_cm" => 0.10,
+                _ => 0.05,
+            };
+            assert!(
+                v.rel_err.abs() <= tol,
+                "{}: {k}: measured {} recovered {} ({:+.2} %)",
+                f.name,
+                v.measured,
+                v.recovered,
+                100.0 * v.rel_err
+            );
+        }
+        for k in [
+            "EMT.warp",
+            "RT.weft",
+            "2HG5.warp",
+            "B.weft",
+            "bending_length_cm.warp",
+            "LC",
+            "RC",
+            "T0",
+        ] {
+            assert!(r.params.contains_key(k), "{} lacks {k}", f.name);
+        }
+    }
+}
+
+#[test]
+fn csv_import_round_trips_and_rejects_gaps() {
+    let lib = Library::embedded().expect("library");
+    let f = lib.get("kumari2016-denim-c").expect("fabric");
+    let mut header = vec!["name".to_string(), "kind".to_string()];
+    let mut row = vec!["lab-denim".to_string(), "denim".to_string()];
+    for k in haptex_cloth::fabric::parameter_keys() {
+        let v = f.get(k);
+        if v.directional {
+            header.push(format!("{k}_warp"));
+            header.push(format!("{k}_weft"));
+            row.push(v.warp.to_string());
+            row.push(v.weft.to_string());
+        } else {
+            header.push(k.to_string());
+            row.push(v.warp.to_string());
+        }
+    }
+    let csv = format!("{}\n{}\n", header.join(","), row.join(","));
+    let out =
+        import_csv(&csv, "lab.csv", Some("Lab report 2026"), Some("internal")).expect("import");
+    assert_eq!(out.len(), 1);
+    let g = parse_fabric(&out[0].1, "lab-denim.toml", "lab-denim", "test").expect("valid file");
+    for k in haptex_cloth::fabric::parameter_keys() {
+        assert_eq!(g.warp(k), f.warp(k), "{k}");
+    }
+    // An empty cell is named.
+    let gap = csv.replacen(&format!(",{},", f.value("TM")), ",,", 1);
+    let e = import_csv(&gap, "lab.csv", Some("c"), Some("l")).expect_err("gap");
+    assert!(
+        e.to_string().contains("column 'TM'") && e.to_string().contains("row 2"),
+        "{e}"
+    );
+}

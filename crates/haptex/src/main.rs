@@ -1,6 +1,7 @@
 //! `haptex` — command-line tools of the HAPTEX virtual-textile system.
 
 mod design_cmd;
+mod fabric_cmd;
 mod fieldtest_cmd;
 mod identify_cmd;
 mod plot;
@@ -32,6 +33,8 @@ enum Command {
     /// Identify the device and the users (paper Sec. 4): PRBS experiments (simulated, or
     /// recorded logs with --input), empirical transfer functions, and the fit of Eqs. 1-2.
     Identify(identify_cmd::IdentifyArgs),
+    /// The fabric library (KES-F): list, show, virtual KES-F tests, CSV import.
+    Fabric(fabric_cmd::FabricArgs),
 }
 
 /// Options of `haptex design`.
@@ -71,6 +74,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Design(a) => design_cmd::run(&a),
         Command::Fieldtest(a) => fieldtest_cmd::run_cmd(&a),
         Command::Identify(a) => identify_cmd::run_cmd(&a),
+        Command::Fabric(a) => fabric_cmd::run_cmd(&a),
     }
 }
 

@@ -387,3 +387,30 @@ fn identify_bad_log_leaves_nothing_behind() {
         "no output directory after a failure"
     );
 }
+
+#[test]
+fn fabric_list_show_test() {
+    let out = haptex(&["fabric", "list", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    let list = v.as_array().expect("array");
+    assert!(list.len() >= 16);
+    for k in ["name", "kind", "weight_g_m2", "source"] {
+        assert!(!list[0][k].is_null(), "{k}");
+    }
+    let show = haptex(&["fabric", "show", "royal-target"]);
+    assert!(show.status.success());
+    let text = String::from_utf8_lossy(&show.stdout);
+    assert!(text.contains("Simulation parameters (SI)") && text.contains("provenance"));
+    let t = haptex(&["fabric", "test", "kumari2016-denim-a", "--json"]);
+    assert!(t.status.success(), "{}", String::from_utf8_lossy(&t.stderr));
+    let r: Value = serde_json::from_slice(&t.stdout).expect("json");
+    for k in ["EMT.warp", "LT.weft", "WT.warp", "RT.warp", "G.warp", "2HG.warp", "2HG5.weft", "B.warp", "2HB.weft", "LC", "WC", "RC", "T0", "TM", "bending_length_cm.warp"] {
+        for f in ["measured", "recovered", "rel_err"] {
+            assert!(r[k][f].is_number(), "{k}.{f}");
+        }
+    }
+    let bad = haptex(&["fabric", "show", "no-such-cloth"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no-such-cloth"));
+}

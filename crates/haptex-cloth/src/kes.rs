@@ -144,11 +144,7 @@ type Branch = Vec<(f64, f64)>;
 
 /// A symmetric cycle 0 → +a → −a → +a of a hysteretic law; returns the branch going down
 /// (+a → −a) and the branch going up (−a → +a).
-fn cycle(
-    a: f64,
-    steps: usize,
-    mut f: impl FnMut(f64) -> f64,
-) -> (Branch, Branch) {
+fn cycle(a: f64, steps: usize, mut f: impl FnMut(f64) -> f64) -> (Branch, Branch) {
     let dx = a / steps as f64;
     for i in 0..=steps {
         f(i as f64 * dx);

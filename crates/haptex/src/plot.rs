@@ -27,6 +27,20 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
+/// Tick label for a log frequency axis: only at 1, 2 and 5 times a power of ten.
+fn fmt_hz(x: f64) -> String {
+    let p = 10f64.powf(x.log10().floor());
+    let m = (x / p).round();
+    if (x / p - m).abs() > 1e-6 || !(m == 1.0 || m == 2.0 || m == 5.0) {
+        return String::new();
+    }
+    if x >= 1.0 {
+        format!("{x:.0}")
+    } else {
+        format!("{x}")
+    }
+}
+
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -68,7 +82,11 @@ pub fn bode_svg(path: &Path, title: &str, curves: &[BodeCurve], hlines_db: &[f64
             .x_label_area_size(30)
             .y_label_area_size(60)
             .build_cartesian_2d((f0..f1).log_scale(), m0..m1)?;
-        mag.configure_mesh().y_desc("magnitude (dB)").draw()?;
+        mag.configure_mesh()
+            .x_labels(8)
+            .x_label_formatter(&|x| fmt_hz(*x))
+            .y_desc("magnitude (dB)")
+            .draw()?;
         for &h in hlines_db {
             mag.draw_series(LineSeries::new(vec![(f0, h), (f1, h)], BLACK.mix(0.4)))?;
         }
@@ -94,6 +112,8 @@ pub fn bode_svg(path: &Path, title: &str, curves: &[BodeCurve], hlines_db: &[f64
             .y_label_area_size(60)
             .build_cartesian_2d((f0..f1).log_scale(), p0..p1)?;
         ph.configure_mesh()
+            .x_labels(8)
+            .x_label_formatter(&|x| fmt_hz(*x))
             .x_desc("frequency (Hz)")
             .y_desc("phase (deg)")
             .draw()?;

@@ -391,7 +391,11 @@ fn identify_bad_log_leaves_nothing_behind() {
 #[test]
 fn fabric_list_show_test() {
     let out = haptex(&["fabric", "list", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: Value = serde_json::from_slice(&out.stdout).expect("json");
     let list = v.as_array().expect("array");
     assert!(list.len() >= 16);
@@ -405,7 +409,23 @@ fn fabric_list_show_test() {
     let t = haptex(&["fabric", "test", "kumari2016-denim-a", "--json"]);
     assert!(t.status.success(), "{}", String::from_utf8_lossy(&t.stderr));
     let r: Value = serde_json::from_slice(&t.stdout).expect("json");
-    for k in ["EMT.warp", "LT.weft", "WT.warp", "RT.warp", "G.warp", "2HG.warp", "2HG5.weft", "B.warp", "2HB.weft", "LC", "WC", "RC", "T0", "TM", "bending_length_cm.warp"] {
+    for k in [
+        "EMT.warp",
+        "LT.weft",
+        "WT.warp",
+        "RT.warp",
+        "G.warp",
+        "2HG.warp",
+        "2HG5.weft",
+        "B.warp",
+        "2HB.weft",
+        "LC",
+        "WC",
+        "RC",
+        "T0",
+        "TM",
+        "bending_length_cm.warp",
+    ] {
         for f in ["measured", "recovered", "rel_err"] {
             assert!(r[k][f].is_number(), "{k}.{f}");
         }

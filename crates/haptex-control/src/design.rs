@@ -752,6 +752,16 @@ fn closed_bandwidth(l: &Block, grid: &[f64]) -> Result<Option<f64>, DesignError>
     Ok(bandwidth_below(&t, dc, 3.0, grid).map(rad_to_hz))
 }
 
+/// The smallest gain above `k_f` at which a phase crossover of `k_f·L` reaches 0 dB of
+/// gain margin (the loop's gain margin scales as `GM(k) = GM(k_f) − 20 log10(k/k_f)`).
+fn critical_gain(m: &LoopMargins, k_f: f64) -> Option<f64> {
+    m.phase_crossings
+        .iter()
+        .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
+        .filter(|k| *k > k_f)
+        .fold(None, |acc: Option<f64>, k| Some(acc.map_or(k, |a| a.min(k))))
+}
+
 /// Largest `K_f ≤ hi` for which every loop `K_f·L` keeps PM ≥ `pm_min` at every gain
 /// crossover and GM ≥ `gm_min` at every phase crossover. The loops must be open-loop stable:
 /// then positive gain margins at every phase crossover mean the Nyquist curve cannot
@@ -949,14 +959,7 @@ pub fn design_with_search(
     let l_f = scaled(&loops.l_f_unit, k_f);
     let f_margins = loop_margins(&l_f, &grid)?;
     let f_bw = closed_bandwidth(&l_f, &grid)?;
-    let k_f_critical = f_margins
-        .phase_crossings
-        .iter()
-        .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
-        .filter(|k| *k > k_f)
-        .fold(None, |acc: Option<f64>, k| {
-            Some(acc.map_or(k, |a| a.min(k)))
-        });
+    let k_f_critical = critical_gain(&f_margins, k_f);
 
     // ---- Static error and disturbance.
     let lf0 = at_dc(&l_f).re;
@@ -1152,14 +1155,7 @@ pub fn discrete_loops(
     let grid = discrete_grid(dt);
     let vm = loop_margins(&b.l_vd, &grid)?;
     let fm = loop_margins(&l_fd, &grid)?;
-    let k_f_critical = fm
-        .phase_crossings
-        .iter()
-        .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
-        .filter(|k| *k > k_f)
-        .fold(None, |acc: Option<f64>, k| {
-            Some(acc.map_or(k, |a| a.min(k)))
-        });
+    let k_f_critical = critical_gain(&fm, k_f);
     let force_bandwidth_hz = closed_bandwidth(&l_fd, &grid)?;
     Ok(DiscreteLoops {
         dt_s: dt,

@@ -9,11 +9,12 @@
 //! - [`kes`]: virtual KES-F tests that read the parameters back from the simulated curves,
 //!   and the Peirce cantilever.
 //!
-//! The large-scale cloth model (LSM) that uses these laws is the next step (see the
-//! project's ARCHITECTURE.md).
+//! - [`lsm`]: the large-scale cloth model — the whole cloth on its stand at 25 Hz by
+//!   projective dynamics with implicit Euler.
 
 pub mod fabric;
 pub mod kes;
+pub mod lsm;
 pub mod material;
 pub mod units;
 

@@ -759,7 +759,9 @@ fn critical_gain(m: &LoopMargins, k_f: f64) -> Option<f64> {
         .iter()
         .map(|&(_, gm)| k_f * 10f64.powf(gm / 20.0))
         .filter(|k| *k > k_f)
-        .fold(None, |acc: Option<f64>, k| Some(acc.map_or(k, |a| a.min(k))))
+        .fold(None, |acc: Option<f64>, k| {
+            Some(acc.map_or(k, |a| a.min(k)))
+        })
 }
 
 /// Largest `K_f ≤ hi` for which every loop `K_f·L` keeps PM ≥ `pm_min` at every gain

@@ -1,5 +1,6 @@
 //! `haptex` — command-line tools of the HAPTEX virtual-textile system.
 
+mod cloth_cmd;
 mod design_cmd;
 mod fabric_cmd;
 mod fieldtest_cmd;
@@ -35,6 +36,9 @@ enum Command {
     Identify(identify_cmd::IdentifyArgs),
     /// The fabric library (KES-F): list, show, virtual KES-F tests, CSV import.
     Fabric(fabric_cmd::FabricArgs),
+    /// Simulate the paper's scene: a square cloth on a horizontal stand settling under
+    /// gravity at 25 Hz (the large-scale model).
+    Cloth(cloth_cmd::ClothArgs),
 }
 
 /// Options of `haptex design`.
@@ -75,6 +79,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Fieldtest(a) => fieldtest_cmd::run_cmd(&a),
         Command::Identify(a) => identify_cmd::run_cmd(&a),
         Command::Fabric(a) => fabric_cmd::run_cmd(&a),
+        Command::Cloth(a) => cloth_cmd::run_cmd(&a),
     }
 }
 

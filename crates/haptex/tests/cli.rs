@@ -434,3 +434,38 @@ fn fabric_list_show_test() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no-such-cloth"));
 }
+
+#[test]
+fn cloth_json_has_the_documented_keys() {
+    let dir = tmpdir("cloth");
+    let out = haptex(&[
+        "cloth",
+        "--json",
+        "--grid",
+        "12",
+        "--seconds",
+        "4",
+        "--out",
+        dir.to_str().expect("utf8"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    for k in ["fabric", "grid", "nodes", "max_sag_m", "energy_j"] {
+        assert!(!v[k].is_null(), "{k}");
+    }
+    assert!(v["step_ms"]["median"].is_number() && v["step_ms"]["p99"].is_number());
+    assert!(v.get("settled_s").is_some());
+    for f in ["cloth.obj", "profile.svg", "heightmap.svg", "cloth.json"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let bad = haptex(&["cloth", "--clamp", "sideways"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("sideways"));
+    let bad = haptex(&["cloth", "--fabric", "silk-of-dreams"]);
+    assert!(
+        !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("silk-of-dreams")
+    );
+}

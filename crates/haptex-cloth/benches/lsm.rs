@@ -1,0 +1,28 @@
+//! One 40 ms LSM step per grid size (settling cloth, 10 local–global iterations).
+use criterion::{Criterion, criterion_group, criterion_main};
+use haptex_cloth::lsm::{Clamp, Cloth};
+use haptex_cloth::{Library, Material};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let lib = Library::embedded().expect("library");
+    let m = Material::from_fabric(&lib.get("royal-target").expect("fabric"));
+    let mut g = c.benchmark_group("lsm_step");
+    g.sample_size(10);
+    for n in [32usize, 64, 128] {
+        let mut cloth = Cloth::new(&m, n, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        for _ in 0..5 {
+            cloth.step();
+        }
+        g.bench_function(format!("{n}x{n}"), |b| {
+            b.iter(|| {
+                cloth.step();
+                black_box(cloth.max_sag())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,99 @@
+//! The large-scale model: it settles, the settled shape is the static equilibrium, the
+//! sag converges under refinement, and nothing blows up.
+
+use haptex_cloth::lsm::{Clamp, Cloth};
+use haptex_cloth::{Library, Material};
+
+fn material(name: &str) -> Material {
+    Material::from_fabric(&Library::embedded().expect("lib").get(name).expect("fabric"))
+}
+
+fn settle(c: &mut Cloth, seconds: f64) {
+    let steps = (seconds / 0.04).round() as usize;
+    for _ in 0..steps {
+        c.step();
+    }
+}
+
+#[test]
+fn settled_shape_equals_the_static_equilibrium() {
+    let m = material("royal-target");
+    let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    settle(&mut c, 20.0);
+    let dynamic = c.clone();
+    let mut s = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    let it = s.solve_static(1e-10, 200_000).expect("static solve");
+    let sag = s.max_sag();
+    assert!(sag > 1e-4, "the cloth sags ({sag} m)");
+    let worst = dynamic
+        .x
+        .iter()
+        .zip(&s.x)
+        .map(|(a, b)| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.01 * sag,
+        "settled vs static: {worst} m of {sag} m sag ({it} static iterations)"
+    );
+}
+
+#[test]
+fn sag_converges_under_mesh_refinement() {
+    // The command `haptex cloth --study` runs 32², 64², 128²; the test uses coarser grids
+    // to stay fast, with the same solver.
+    let m = material("kumari2016-denim-a");
+    let sag = |n: usize| {
+        let mut c = Cloth::new(&m, n, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        c.solve_static(1e-11, 200_000).expect("static");
+        c.max_sag()
+    };
+    let (a, b, c) = (sag(12), sag(24), sag(48));
+    let (d1, d2) = ((b - a).abs(), (c - b).abs());
+    assert!(d2 < d1, "differences shrink: {a} {b} {c}");
+    assert!(d2 < 0.02 * c, "48² within 2 % of 24²: {b} vs {c}");
+}
+
+#[test]
+fn ten_minutes_at_40_ms_stay_bounded_for_every_fabric() {
+    let lib = Library::embedded().expect("lib");
+    for f in lib.fabrics.values() {
+        let m = Material::from_fabric(f);
+        let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        c.iterations = 4;
+        let e0 = c.energy();
+        let mut e_max = e0;
+        for _ in 0..15_000 {
+            c.step();
+            let e = c.energy();
+            assert!(e.is_finite(), "{}: energy not finite", f.name);
+            e_max = e_max.max(e);
+        }
+        assert!(
+            e_max <= e0 + 1e-6,
+            "{}: energy rose from {e0} to {e_max} J",
+            f.name
+        );
+        assert!(
+            c.max_speed() < 1e-3,
+            "{}: still moving at {} m/s",
+            f.name,
+            c.max_speed()
+        );
+        assert!(
+            c.max_sag() > 0.0 && c.max_sag() < 0.1,
+            "{}: sag {} m",
+            f.name,
+            c.max_sag()
+        );
+    }
+}
+
+#[test]
+fn bad_scene_arguments_are_errors() {
+    let m = material("royal-target");
+    assert!(Cloth::new(&m, 2, 0.2, Clamp::TwoEdges, 0.04).is_err());
+    assert!(Cloth::new(&m, 16, -1.0, Clamp::TwoEdges, 0.04).is_err());
+    assert!(Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, f64::NAN).is_err());
+}

@@ -1,0 +1,336 @@
+//! `haptex cloth`: the paper's scene — a square cloth on a horizontal stand settling under
+//! gravity at 25 Hz (the large-scale model).
+
+use crate::design_cmd::write_atomic;
+use crate::fabric_cmd::resolve;
+use crate::plot::{Series, xy_svg};
+use anyhow::{Context, Result, bail};
+use haptex_cloth::Material;
+use haptex_cloth::lsm::{Clamp, Cloth};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `haptex cloth`.
+#[derive(Debug, clap::Args)]
+pub struct ClothArgs {
+    /// Fabric name or file (default: royal-target, a woven cotton/polyester).
+    #[arg(long, default_value = "royal-target")]
+    pub fabric: String,
+    /// Nodes per side.
+    #[arg(long, default_value_t = 32)]
+    pub grid: usize,
+    /// Side of the square, m.
+    #[arg(long, default_value_t = 0.2)]
+    pub side: f64,
+    /// How the stand holds the cloth: two-edges, four-edges, one-edge.
+    #[arg(long, default_value = "two-edges")]
+    pub clamp: String,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Step, ms (25 Hz: 40 ms).
+    #[arg(long = "step-ms", default_value_t = 40.0)]
+    pub step_ms: f64,
+    /// Local–global iterations per step.
+    #[arg(long, default_value_t = 10)]
+    pub iterations: usize,
+    /// As JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the mesh (OBJ), a height map and a side profile (SVG), and metrics.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the mesh-refinement study (32², 64², 128²) of the settled sag instead.
+    #[arg(long)]
+    pub study: bool,
+    /// Print step time against node count instead.
+    #[arg(long)]
+    pub bench: bool,
+}
+
+#[derive(Serialize)]
+struct StepMs {
+    median: f64,
+    p99: f64,
+}
+
+#[derive(Serialize)]
+struct Metrics {
+    fabric: String,
+    grid: usize,
+    nodes: usize,
+    side_m: f64,
+    clamp: String,
+    step_ms: StepMs,
+    max_sag_m: f64,
+    settled_s: Option<f64>,
+    energy_j: f64,
+    static_max_sag_m: Option<f64>,
+    settled_vs_static_rel: Option<f64>,
+    memory_mb: f64,
+}
+
+fn clamp_of(s: &str) -> Result<Clamp> {
+    Ok(match s {
+        "two-edges" => Clamp::TwoEdges,
+        "four-edges" => Clamp::FourEdges,
+        "one-edge" => Clamp::OneEdge,
+        _ => bail!("--clamp {s:?} is invalid: two-edges, four-edges or one-edge"),
+    })
+}
+
+fn median_p99(mut v: Vec<f64>) -> StepMs {
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        v.get(((v.len() as f64 - 1.0) * p).round() as usize)
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    StepMs {
+        median: q(0.5),
+        p99: q(0.99),
+    }
+}
+
+/// Simulate and return the cloth, step times (ms), and the settling time.
+fn simulate(
+    m: &Material,
+    n: usize,
+    side: f64,
+    clamp: Clamp,
+    h: f64,
+    seconds: f64,
+    iters: usize,
+) -> Result<(Cloth, Vec<f64>, Option<f64>)> {
+    let mut c = Cloth::new(m, n, side, clamp, h).map_err(anyhow::Error::msg)?;
+    c.iterations = iters;
+    let steps = (seconds / h).round().max(1.0) as usize;
+    let mut times = Vec::with_capacity(steps);
+    let mut sags = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        let t = Instant::now();
+        c.step();
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        sags.push(c.max_sag());
+    }
+    // Settled: from the first step after which the sag stays within 1 % of its final value.
+    let last = *sags.last().unwrap_or(&0.0);
+    let settled = sags
+        .iter()
+        .rposition(|s| (s - last).abs() > 0.01 * last.abs().max(1e-12))
+        .map(|i| (i + 1) as f64 * h)
+        .filter(|t| *t < seconds - 1e-9)
+        .or(Some(0.0).filter(|_| steps > 0));
+    let settled = if sags.len() > 1 && settled.is_some_and(|t| t >= seconds) {
+        None
+    } else {
+        settled
+    };
+    Ok((c, times, settled))
+}
+
+fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut obj = String::from("# HAPTEX LSM settled cloth\n");
+    for p in &c.x {
+        let _ = writeln!(obj, "v {} {} {}", p[0], p[1], p[2]);
+    }
+    for t in c.triangles() {
+        let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    write_atomic(&dir.join("cloth.obj"), &obj)?;
+    // Side profile: the middle row across the clamps (z against x) and the middle column.
+    let n = c.n;
+    let mid = n / 2;
+    let row: Vec<(f64, f64)> = (0..n)
+        .map(|i| (c.x[mid * n + i][0], c.x[mid * n + i][2] * 1e3))
+        .collect();
+    let col: Vec<(f64, f64)> = (0..n)
+        .map(|j| (c.x[j * n + mid][1], c.x[j * n + mid][2] * 1e3))
+        .collect();
+    xy_svg(
+        &dir.join("profile.svg"),
+        "Side profiles of the settled cloth",
+        "position (m)",
+        "height (mm)",
+        &[
+            Series {
+                label: "across the clamps (warp, middle row)".into(),
+                points: row,
+            },
+            Series {
+                label: "along the clamps (weft, middle column)".into(),
+                points: col,
+            },
+        ],
+        false,
+    )?;
+    // Height map: one line per grid row.
+    let series: Vec<Series> = (0..n)
+        .step_by((n / 6).max(1))
+        .map(|j| Series {
+            label: format!("row y = {:.3} m", c.x[j * n][1]),
+            points: (0..n)
+                .map(|i| (c.x[j * n + i][0], c.x[j * n + i][2] * 1e3))
+                .collect(),
+        })
+        .collect();
+    xy_svg(
+        &dir.join("heightmap.svg"),
+        "Height of the settled cloth by row",
+        "x (m)",
+        "height (mm)",
+        &series,
+        false,
+    )?;
+    write_atomic(&dir.join("cloth.json"), metrics)?;
+    Ok(())
+}
+
+/// Run `haptex cloth`.
+pub fn run_cmd(a: &ClothArgs) -> Result<()> {
+    let fabric = resolve(&a.fabric)?;
+    let m = Material::from_fabric(&fabric);
+    let clamp = clamp_of(&a.clamp)?;
+    if !(a.step_ms.is_finite() && a.step_ms > 0.0 && a.step_ms <= 1000.0) {
+        bail!("--step-ms {} is invalid: between 0 and 1000 ms", a.step_ms);
+    }
+    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
+        bail!("--seconds {} is invalid: between 0 and 3600 s", a.seconds);
+    }
+    if !(1..=1000).contains(&a.iterations) {
+        bail!(
+            "--iterations {} is invalid: between 1 and 1000",
+            a.iterations
+        );
+    }
+    let h = a.step_ms * 1e-3;
+    if a.study {
+        let mut s = format!(
+            "# Mesh refinement: settled sag of {} ({}, {} m, {} s at {} ms)\n\n| grid | nodes | max sag (mm) | change vs previous |\n|---|---|---|---|\n",
+            fabric.name, a.clamp, a.side, a.seconds, a.step_ms
+        );
+        let mut prev: Option<f64> = None;
+        let mut rows = Vec::new();
+        for n in [32usize, 64, 128] {
+            let (c, _, _) = simulate(&m, n, a.side, clamp, h, a.seconds, a.iterations)?;
+            let sag = c.max_sag();
+            let _ = writeln!(
+                s,
+                "| {n}² | {} | {:.4} | {} |",
+                n * n,
+                sag * 1e3,
+                prev.map(|p| format!("{:+.2} %", 100.0 * (sag - p) / p))
+                    .unwrap_or_default()
+            );
+            rows.push(serde_json::json!({"grid": n, "nodes": n * n, "max_sag_m": sag}));
+            prev = Some(sag);
+        }
+        return if a.json {
+            crate::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
+        } else {
+            crate::emit(&s)
+        };
+    }
+    if a.bench {
+        let mut s = String::from(
+            "# LSM step time against node count (one core)\n\n| grid | nodes | step median (ms) | p99 (ms) | µs per node |\n|---|---|---|---|---|\n",
+        );
+        let mut rows = Vec::new();
+        for n in [16usize, 32, 64, 128] {
+            let (c, t, _) = simulate(&m, n, a.side, clamp, h, 20.0 * h, a.iterations)?;
+            let st = median_p99(t);
+            let _ = writeln!(
+                s,
+                "| {n}² | {} | {:.3} | {:.3} | {:.2} |",
+                c.nodes(),
+                st.median,
+                st.p99,
+                1e3 * st.median / c.nodes() as f64
+            );
+            rows.push(serde_json::json!({"grid": n, "nodes": c.nodes(), "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": c.memory_bytes() as f64 / 1e6}));
+        }
+        return if a.json {
+            crate::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
+        } else {
+            crate::emit(&s)
+        };
+    }
+    let (c, times, settled) = simulate(&m, a.grid, a.side, clamp, h, a.seconds, a.iterations)?;
+    let mut st_cloth = Cloth::new(&m, a.grid, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    let stat = if a.grid <= 64 {
+        st_cloth
+            .solve_static(1e-10, 100_000)
+            .ok()
+            .map(|_| st_cloth.max_sag())
+    } else {
+        None
+    };
+    let metrics = Metrics {
+        fabric: fabric.name.clone(),
+        grid: a.grid,
+        nodes: c.nodes(),
+        side_m: a.side,
+        clamp: a.clamp.clone(),
+        step_ms: median_p99(times),
+        max_sag_m: c.max_sag(),
+        settled_s: settled,
+        energy_j: c.energy(),
+        static_max_sag_m: stat,
+        settled_vs_static_rel: stat.map(|s| (c.max_sag() - s) / s),
+        memory_mb: c.memory_bytes() as f64 / 1e6,
+    };
+    let json = serde_json::to_string_pretty(&metrics)?;
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &c, &json)?;
+    }
+    if a.json {
+        return crate::emit(&format!("{json}\n"));
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# HAPTEX cloth (large-scale model): {} on a {} stand\n",
+        fabric.name, a.clamp
+    );
+    let _ = writeln!(
+        s,
+        "Square of {} m, {}×{} nodes, {} ms steps for {} s; projective dynamics, {} local–global iterations per step (Anderson-accelerated).\n",
+        a.side, a.grid, a.grid, a.step_ms, a.seconds, a.iterations
+    );
+    let _ = writeln!(s, "| metric | value |\n|---|---|");
+    let _ = writeln!(s, "| max sag | {:.3} mm |", metrics.max_sag_m * 1e3);
+    if let Some(st) = metrics.static_max_sag_m {
+        let _ = writeln!(
+            s,
+            "| static equilibrium sag (solved separately) | {:.3} mm ({:+.3} %) |",
+            st * 1e3,
+            100.0 * metrics.settled_vs_static_rel.unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| settled (sag within 1 % of final) | {} |",
+        settled
+            .map(|t| format!("{t:.2} s"))
+            .unwrap_or_else(|| "not within the run".into())
+    );
+    let _ = writeln!(
+        s,
+        "| step time median / p99 | {:.3} / {:.3} ms |",
+        metrics.step_ms.median, metrics.step_ms.p99
+    );
+    let _ = writeln!(
+        s,
+        "| total energy (kinetic + gravity + elastic) | {:.4e} J |",
+        metrics.energy_j
+    );
+    let _ = writeln!(s, "| model memory | {:.1} MB |", metrics.memory_mb);
+    let _ = writeln!(
+        s,
+        "\nThe settling time reflects the solver as much as the physics: the local–global iterations converge linearly and the warm start carries them across steps."
+    );
+    crate::emit(&s)
+}

@@ -17,8 +17,8 @@
 //! local step (each term's projection: tensile terms project `a` to the length at which a
 //! spring of the system stiffness `w` carries the true tension, `p = â(|a| − T(ε)/w)`;
 //! diagonal terms to unit length) and a global step with the constant matrix
-//! `M/h² + Σ w AᵀA + Q`, factored once (banded Cholesky, the grid ordering has bandwidth
-//! `2N+1`). Why: explicit integration cannot take 40 ms steps for fabrics (in-plane wave
+//! `M/h² + Σ w AᵀA + Q`, factored once (faer's sparse Cholesky with a fill-reducing
+//! ordering). Why: explicit integration cannot take 40 ms steps for fabrics (in-plane wave
 //! speed ~100 m/s), implicit Euler with Newton needs a new factorisation every step,
 //! while projective dynamics is unconditionally stable and factors once; the price is
 //! linear convergence of the local–global iterations, which the warm start across steps
@@ -46,90 +46,79 @@ pub enum Clamp {
     OneEdge,
 }
 
-/// A symmetric positive definite banded matrix and its Cholesky factor, stored by rows.
-#[derive(Clone, Debug)]
-struct Banded {
+/// The system matrix as lower-triangle triplets, factored by faer's sparse Cholesky
+/// (fill-reducing ordering), solved for the three coordinates at once.
+struct Sparse {
     n: usize,
-    b: usize,
-    a: Vec<f64>,
+    entries: Vec<faer::sparse::Triplet<usize, usize, f64>>,
+    llt: Option<faer::sparse::linalg::solvers::Llt<usize, f64>>,
 }
 
-impl Banded {
-    fn new(n: usize, b: usize) -> Self {
-        Banded {
-            n,
-            b,
-            a: vec![0.0; n * (b + 1)],
-        }
+impl std::fmt::Debug for Sparse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Sparse {{ n: {}, entries: {} }}",
+            self.n,
+            self.entries.len()
+        )
     }
-    #[inline]
-    fn idx(&self, i: usize, j: usize) -> usize {
-        // j in [i − b, i]
-        i * (self.b + 1) + (j + self.b - i)
+}
+
+impl Clone for Sparse {
+    fn clone(&self) -> Self {
+        let mut s = Sparse {
+            n: self.n,
+            entries: self.entries.clone(),
+            llt: None,
+        };
+        s.factor();
+        s
+    }
+}
+
+impl Sparse {
+    fn new(n: usize) -> Self {
+        Sparse {
+            n,
+            entries: Vec::new(),
+            llt: None,
+        }
     }
     fn add(&mut self, i: usize, j: usize, v: f64) {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        if i - j <= self.b {
-            let k = self.idx(i, j);
-            self.a[k] += v;
-        }
+        self.entries.push(faer::sparse::Triplet::new(i, j, v));
     }
     fn factor(&mut self) -> bool {
-        for i in 0..self.n {
-            let j0 = i.saturating_sub(self.b);
-            for j in j0..=i {
-                let k0 = j0.max(j.saturating_sub(self.b));
-                let mut s = self.a[self.idx(i, j)];
-                let (ri, rj) = (self.idx(i, k0), self.idx(j, k0));
-                for t in 0..(j - k0) {
-                    s -= self.a[ri + t] * self.a[rj + t];
-                }
-                if i == j {
-                    if s <= 0.0 || !s.is_finite() {
-                        return false;
-                    }
-                    let d = self.idx(i, i);
-                    self.a[d] = s.sqrt();
-                } else {
-                    let d = self.a[self.idx(j, j)];
-                    let k = self.idx(i, j);
-                    self.a[k] = s / d;
-                }
+        // One core: the LSM thread shares the machine with the haptic thread.
+        faer::set_global_parallelism(faer::Par::Seq);
+        let Ok(m) = faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(
+            self.n,
+            self.n,
+            &self.entries,
+        ) else {
+            return false;
+        };
+        match m.sp_cholesky(faer::Side::Lower) {
+            Ok(l) => {
+                self.llt = Some(l);
+                true
             }
+            Err(_) => false,
         }
-        true
     }
-    /// Solve for three right-hand sides at once (x, y, z share the matrix): the factor is
-    /// streamed once per sweep.
     fn solve3(&self, x: &mut [[f64; 3]]) {
-        let n = self.n;
-        for i in 0..n {
-            let j0 = i.saturating_sub(self.b);
-            let r = self.idx(i, j0);
-            let mut s = x[i];
-            for (t, j) in (j0..i).enumerate() {
-                let l = self.a[r + t];
-                let xj = x[j];
-                s[0] -= l * xj[0];
-                s[1] -= l * xj[1];
-                s[2] -= l * xj[2];
-            }
-            let d = self.a[self.idx(i, i)];
-            x[i] = [s[0] / d, s[1] / d, s[2] / d];
+        use faer::linalg::solvers::SolveCore;
+        let Some(l) = &self.llt else { return };
+        let mut m = faer::Mat::<f64>::from_fn(self.n, 3, |i, j| x[i][j]);
+        l.solve_in_place_with_conj(faer::Conj::No, m.as_mut());
+        for (i, row) in x.iter_mut().enumerate() {
+            *row = [m[(i, 0)], m[(i, 1)], m[(i, 2)]];
         }
-        for i in (0..n).rev() {
-            let d = self.a[self.idx(i, i)];
-            let s = [x[i][0] / d, x[i][1] / d, x[i][2] / d];
-            x[i] = s;
-            let j0 = i.saturating_sub(self.b);
-            let r = self.idx(i, j0);
-            for (t, j) in (j0..i).enumerate() {
-                let l = self.a[r + t];
-                x[j][0] -= l * s[0];
-                x[j][1] -= l * s[1];
-                x[j][2] -= l * s[2];
-            }
-        }
+    }
+    fn bytes(&self) -> usize {
+        // Triplets kept for cloning plus an estimate of the factor (the same order).
+        self.entries.len() * std::mem::size_of::<faer::sparse::Triplet<usize, usize, f64>>() * 3
     }
 }
 
@@ -173,8 +162,8 @@ pub struct Cloth {
     /// Free-node numbering (−1 for fixed nodes) and its inverse.
     map: Vec<isize>,
     free: Vec<usize>,
-    system: Banded,
-    statics: Option<Banded>,
+    system: Sparse,
+    statics: Option<Sparse>,
     /// Local–global iterations per step.
     pub iterations: usize,
 }
@@ -410,7 +399,7 @@ impl Cloth {
             damping: 0.0,
             map,
             free,
-            system: Banded::new(0, 0),
+            system: Sparse::new(0),
             statics: None,
             iterations: 10,
         };
@@ -418,29 +407,9 @@ impl Cloth {
         Ok(cloth)
     }
 
-    fn bandwidth(&self) -> usize {
-        // Free-node numbering preserves the grid order; 2N + 1 in node indices bounds it.
-        let mut b = 0;
-        for t in &self.terms {
-            for &a in &t.nodes {
-                for &c in &t.nodes {
-                    if self.map[a] >= 0 && self.map[c] >= 0 {
-                        b = b.max((self.map[a] - self.map[c]).unsigned_abs());
-                    }
-                }
-            }
-        }
-        for &(r, c, _) in &self.q {
-            if self.map[r] >= 0 && self.map[c] >= 0 {
-                b = b.max((self.map[r] - self.map[c]).unsigned_abs());
-            }
-        }
-        b
-    }
-
-    fn assemble(&self, inertia: bool) -> Result<Banded, String> {
+    fn assemble(&self, inertia: bool) -> Result<Sparse, String> {
         let nf = self.free.len();
-        let mut m = Banded::new(nf, self.bandwidth());
+        let mut m = Sparse::new(nf);
         if inertia {
             for (fi, &k) in self.free.iter().enumerate() {
                 m.add(fi, fi, self.mass[k] / (self.h * self.h));
@@ -654,8 +623,9 @@ impl Cloth {
     }
 
     /// Run local–global iterations with Anderson acceleration (window 5, safeguarded: an
-    /// accelerated iterate is taken only when it lowers the objective more than the plain
-    /// one). Stops after `max_iter` iterations or when no node moves more than `tol` m.
+    /// accelerated iterate is taken only when it lowers the objective below the plain
+    /// iterate's). Stops after `max_iter` iterations or when the plain step moves no node
+    /// more than `tol` m.
     fn solve(&mut self, y: Option<&[[f64; 3]]>, max_iter: usize, tol: f64) -> (usize, f64) {
         const M: usize = 5;
         let nf = self.free.len();
@@ -708,14 +678,10 @@ impl Cloth {
                             *v -= gam[i] * d;
                         }
                     }
-                    let to_nodes = |v: &[f64], base: &[[f64; 3]]| -> Vec<[f64; 3]> {
-                        let mut xs = base.to_vec();
-                        for (fi, &k) in self.free.iter().enumerate() {
-                            xs[k] = [v[3 * fi], v[3 * fi + 1], v[3 * fi + 2]];
-                        }
-                        xs
-                    };
-                    let xa = to_nodes(&acc, &self.x);
+                    let mut xa = self.x.clone();
+                    for (fi, &k) in self.free.iter().enumerate() {
+                        xa[k] = [acc[3 * fi], acc[3 * fi + 1], acc[3 * fi + 2]];
+                    }
                     if acc.iter().all(|v| v.is_finite())
                         && self.objective(&xa, y) < self.objective(&self.x, y)
                     {
@@ -726,10 +692,9 @@ impl Cloth {
                     }
                 }
             }
-            change = next
-                .iter()
-                .zip(&xk)
-                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            // Converged when the plain local–global step no longer moves any node (the
+            // fixed-point residual), not when the accelerated step happens to be small.
+            change = f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             for (fi, &k) in self.free.iter().enumerate() {
                 self.x[k] = [next[3 * fi], next[3 * fi + 1], next[3 * fi + 2]];
             }
@@ -782,7 +747,7 @@ impl Cloth {
         self.x.len() * 3 * f * 3
             + self.terms.len() * std::mem::size_of::<Term>()
             + self.q.len() * std::mem::size_of::<(usize, usize, f64)>()
-            + self.system.a.len() * f
-            + self.statics.as_ref().map_or(0, |s| s.a.len() * f)
+            + self.system.bytes()
+            + self.statics.as_ref().map_or(0, |s| s.bytes())
     }
 }

@@ -27,6 +27,10 @@
 //!
 //! The static equilibrium of the same energy is solved by the same local–global
 //! iterations without the inertia term, to a tight tolerance.
+//!
+//! **Interface for the small-scale models**: external forces on nodes, positional
+//! constraints (refactoring the system), the state of a region, and a region's linearised
+//! static stiffness `ΔF = K Δu` by finite differences of static solves.
 
 // Loops over the three coordinates index several arrays at once; ranges read clearest.
 #![allow(clippy::needless_range_loop)]
@@ -44,6 +48,17 @@ pub enum Clamp {
     FourEdges,
     /// One edge (x = 0): a cantilevered cloth.
     OneEdge,
+}
+
+impl Clamp {
+    /// Whether the stand holds grid point `(i, j)` of an `n×n` cloth.
+    fn holds(&self, n: usize, i: usize, j: usize) -> bool {
+        match self {
+            Clamp::TwoEdges => i == 0 || i == n - 1,
+            Clamp::FourEdges => i == 0 || i == n - 1 || j == 0 || j == n - 1,
+            Clamp::OneEdge => i == 0,
+        }
+    }
 }
 
 /// The system matrix as lower-triangle triplets, factored by faer's sparse Cholesky
@@ -156,6 +171,7 @@ pub struct Cloth {
     terms: Vec<Term>,
     q: Vec<(usize, usize, f64)>,
     mat: Material,
+    clamp: Clamp,
     h: f64,
     gravity: f64,
     damping: f64,
@@ -166,6 +182,8 @@ pub struct Cloth {
     statics: Option<Sparse>,
     /// Local–global iterations per step.
     pub iterations: usize,
+    /// External force on each node (from the small-scale models at the contacts), N.
+    f_ext: Vec<[f64; 3]>,
 }
 
 fn tri_coefs(p: [[f64; 2]; 3]) -> ([f64; 3], [f64; 3], f64) {
@@ -365,16 +383,7 @@ impl Cloth {
                 _ => q.push((r, c, v * cal)),
             }
         }
-        let fixed: Vec<bool> = (0..n * n)
-            .map(|k| {
-                let (i, j) = (k % n, k / n);
-                match clamp {
-                    Clamp::TwoEdges => i == 0 || i == n - 1,
-                    Clamp::FourEdges => i == 0 || i == n - 1 || j == 0 || j == n - 1,
-                    Clamp::OneEdge => i == 0,
-                }
-            })
-            .collect();
+        let fixed: Vec<bool> = (0..n * n).map(|k| clamp.holds(n, k % n, k / n)).collect();
         let mut map = vec![-1isize; n * n];
         let mut free = Vec::new();
         for k in 0..n * n {
@@ -394,6 +403,7 @@ impl Cloth {
             terms,
             q,
             mat: mat.clone(),
+            clamp,
             h,
             gravity: 9.80665,
             damping: 0.0,
@@ -402,6 +412,7 @@ impl Cloth {
             system: Sparse::new(0),
             statics: None,
             iterations: 10,
+            f_ext: vec![[0.0; 3]; n * n],
         };
         cloth.system = cloth.assemble(true)?;
         Ok(cloth)
@@ -463,6 +474,9 @@ impl Cloth {
         } else {
             for (fi, &k) in self.free.iter().enumerate() {
                 rhs[fi][2] -= self.mass[k] * self.gravity;
+                for d in 0..3 {
+                    rhs[fi][d] += self.f_ext[k][d];
+                }
             }
         }
         for t in &self.terms {
@@ -542,6 +556,9 @@ impl Cloth {
                         p[d] += h * self.v[k][d];
                     }
                     p[2] -= h * h * self.gravity;
+                    for d in 0..3 {
+                        p[d] += h * h * self.f_ext[k][d] / self.mass[k];
+                    }
                 }
                 p
             })
@@ -616,6 +633,9 @@ impl Cloth {
             None => {
                 for k in 0..x.len() {
                     e += self.mass[k] * self.gravity * x[k][2];
+                    for d in 0..3 {
+                        e -= self.f_ext[k][d] * x[k][d];
+                    }
                 }
             }
         }
@@ -739,6 +759,114 @@ impl Cloth {
             .filter(|t| t.kind == TermKind::Warp)
             .map(|t| t.nodes)
             .collect()
+    }
+
+    /// Node index of grid point `(i, j)` (i along warp/x, j along weft/y).
+    pub fn node(&self, i: usize, j: usize) -> Option<usize> {
+        (i < self.n && j < self.n).then_some(j * self.n + i)
+    }
+
+    /// Set the external force on a node (N); it acts from the next step (or static solve).
+    pub fn set_force(&mut self, node: usize, f: [f64; 3]) -> Result<(), String> {
+        if node >= self.x.len() || f.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "force {f:?} on node {node} is invalid (nodes 0..{}, finite components)",
+                self.x.len()
+            ));
+        }
+        self.f_ext[node] = f;
+        Ok(())
+    }
+
+    /// Clear every external force.
+    pub fn clear_forces(&mut self) {
+        self.f_ext.iter_mut().for_each(|f| *f = [0.0; 3]);
+    }
+
+    /// Hold nodes at positions (positional constraints, e.g. a pinched region), on top of
+    /// the stand's clamps; refactors the system. An empty list releases them.
+    pub fn set_constraints(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), String> {
+        let n = self.n;
+        for &(k, p) in held {
+            if k >= self.x.len() || p.iter().any(|v| !v.is_finite()) {
+                return Err(format!("constraint of node {k} at {p:?} is invalid"));
+            }
+        }
+        let stand = |k: usize| self.clamp.holds(n, k % n, k / n);
+        let mut fixed: Vec<bool> = (0..self.x.len()).map(stand).collect();
+        for &(k, p) in held {
+            fixed[k] = true;
+            self.x[k] = p;
+            self.v[k] = [0.0; 3];
+        }
+        self.fixed = fixed;
+        self.map = vec![-1; self.x.len()];
+        self.free.clear();
+        for k in 0..self.x.len() {
+            if !self.fixed[k] {
+                self.map[k] = self.free.len() as isize;
+                self.free.push(k);
+            }
+        }
+        self.system = self.assemble(true)?;
+        self.statics = None;
+        Ok(())
+    }
+
+    /// Positions and velocities of a region's nodes.
+    pub fn region_state(&self, nodes: &[usize]) -> Vec<([f64; 3], [f64; 3])> {
+        nodes
+            .iter()
+            .filter(|&&k| k < self.x.len())
+            .map(|&k| (self.x[k], self.v[k]))
+            .collect()
+    }
+
+    /// Linearised static stiffness of a region as seen from outside: the 3×3 matrix `K`
+    /// with `ΔF = K Δu`, where a force `ΔF` spread evenly over the region's nodes moves
+    /// their mean by `Δu` about the current static equilibrium (finite differences of
+    /// static solves, force step `df` N). This is what the coupling to a small-scale model
+    /// needs (the LSM's impedance at the boundary of the patch).
+    pub fn region_stiffness(&self, nodes: &[usize], df: f64) -> Result<[[f64; 3]; 3], String> {
+        if nodes.is_empty() || nodes.iter().any(|&k| k >= self.x.len() || self.fixed[k]) {
+            return Err("the region must be non-empty free nodes".into());
+        }
+        let mean = |c: &Cloth| {
+            let mut m = [0.0; 3];
+            for &k in nodes {
+                for d in 0..3 {
+                    m[d] += c.x[k][d] / nodes.len() as f64;
+                }
+            }
+            m
+        };
+        let mut base = self.clone();
+        base.v.iter_mut().for_each(|v| *v = [0.0; 3]);
+        base.solve_static(1e-12, 200_000)?;
+        let u0 = mean(&base);
+        // Compliance columns C[:, d] = Δu / ΔF_d, then K = C⁻¹.
+        let mut c = nalgebra::Matrix3::<f64>::zeros();
+        for d in 0..3 {
+            let mut p = base.clone();
+            for &k in nodes {
+                let mut f = p.f_ext[k];
+                f[d] += df / nodes.len() as f64;
+                p.f_ext[k] = f;
+            }
+            p.solve_static(1e-12, 200_000)?;
+            let u = mean(&p);
+            for r in 0..3 {
+                c[(r, d)] = (u[r] - u0[r]) / df;
+            }
+        }
+        let k = c
+            .try_inverse()
+            .ok_or("the region's compliance is singular")?;
+        Ok([
+            [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
+            [k[(1, 0)], k[(1, 1)], k[(1, 2)]],
+            [k[(2, 0)], k[(2, 1)], k[(2, 2)]],
+        ])
     }
 
     /// Bytes held by the model (positions, velocities, terms, bending matrix, factors).

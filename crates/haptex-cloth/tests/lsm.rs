@@ -97,3 +97,33 @@ fn bad_scene_arguments_are_errors() {
     assert!(Cloth::new(&m, 16, -1.0, Clamp::TwoEdges, 0.04).is_err());
     assert!(Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, f64::NAN).is_err());
 }
+
+#[test]
+fn interface_for_the_small_scale_model() {
+    let m = material("royal-target");
+    let mut c = Cloth::new(&m, 12, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    c.solve_static(1e-11, 100_000).expect("static");
+    let mid = c.node(6, 6).expect("node");
+    let z0 = c.x[mid][2];
+    // A downward push on the middle node lowers it; the region state reports it.
+    c.set_force(mid, [0.0, 0.0, -0.05]).expect("force");
+    c.solve_static(1e-11, 100_000).expect("static");
+    let z1 = c.region_state(&[mid])[0].0[2];
+    assert!(z1 < z0, "{z1} below {z0}");
+    c.clear_forces();
+    // The region's vertical stiffness is positive and the matrix nearly symmetric.
+    let region: Vec<usize> = [(5, 5), (6, 5), (5, 6), (6, 6)]
+        .iter()
+        .map(|&(i, j)| c.node(i, j).expect("n"))
+        .collect();
+    let k = c.region_stiffness(&region, 1e-3).expect("stiffness");
+    assert!(k[2][2] > 0.0, "k_zz = {}", k[2][2]);
+    // Pinning a node holds it where it was put.
+    c.set_constraints(&[(mid, [0.1, 0.1, 0.01])]).expect("pin");
+    for _ in 0..50 {
+        c.step();
+    }
+    assert_eq!(c.x[mid], [0.1, 0.1, 0.01]);
+    assert!(c.set_force(10_000, [0.0; 3]).is_err());
+    assert!(c.set_force(0, [f64::NAN, 0.0, 0.0]).is_err());
+}

@@ -186,193 +186,138 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         s,
         "| quantity | paper design | auto design | paper's tables |\n|---|---|---|---|"
     );
-    let row = |s: &mut String, name: &str, a: String, b: String, t: String| {
-        let _ = writeln!(s, "| {name} | {a} | {b} | {t} |");
-    };
-    row(
-        &mut s,
-        "F_V1",
-        paper_d.velocity_loop.filter.describe(),
-        auto_d.velocity_loop.filter.describe(),
-        "Chebyshev I, order 3, 1 dB, 59.6 Hz".into(),
-    );
-    row(
-        &mut s,
-        "F_V1 attenuation at s_r (dB)",
-        format!("{:.2}", paper_d.velocity_loop.attenuation_at_s_r_db),
-        format!("{:.2}", auto_d.velocity_loop.attenuation_at_s_r_db),
-        format!("{}", paper::ATTENUATION_DB),
-    );
-    row(
-        &mut s,
-        "s_p (Hz)",
-        format!("{:.3}", paper_d.velocity_loop.s_p_hz),
-        format!("{:.3}", auto_d.velocity_loop.s_p_hz),
-        format!("{}", paper::S_P_HZ),
-    );
-    row(
-        &mut s,
-        "K_v (N s/m)",
-        format!("{:.2}", paper_d.velocity_loop.k_v),
-        format!("{:.2}", auto_d.velocity_loop.k_v),
-        format!("{}", paper::K_V),
-    );
-    row(
-        &mut s,
-        "velocity crossover (Hz)",
-        fmt_opt(paper_d.velocity_loop.crossover_hz, 2),
-        fmt_opt(auto_d.velocity_loop.crossover_hz, 2),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "velocity PM (deg)",
-        fmt_opt(paper_d.velocity_loop.phase_margin_deg, 2),
-        fmt_opt(auto_d.velocity_loop.phase_margin_deg, 2),
-        format!("{}", paper::PM_V_DEG),
-    );
-    row(
-        &mut s,
-        "velocity GM (dB)",
-        fmt_opt(paper_d.velocity_loop.gain_margin_db, 2),
-        fmt_opt(auto_d.velocity_loop.gain_margin_db, 2),
-        format!("{}", paper::GM_V_DB),
-    );
-    row(
-        &mut s,
-        "velocity bandwidth s_V (Hz)",
-        fmt_opt(paper_d.velocity_loop.bandwidth_hz, 2),
-        fmt_opt(auto_d.velocity_loop.bandwidth_hz, 2),
-        format!("{}", paper::S_V_HZ),
-    );
-    row(
-        &mut s,
-        "F_f",
-        paper_d.force_loop.filter.describe(),
-        auto_d.force_loop.filter.describe(),
-        "Butterworth, order 2, 7.1 Hz".into(),
-    );
-    row(
-        &mut s,
-        "K_f (m/(s N))",
-        format!("{:.4}", paper_d.force_loop.k_f),
-        format!("{:.4}", auto_d.force_loop.k_f),
-        format!("{}", paper::K_F),
-    );
-    row(
-        &mut s,
-        "K_F upper limit 2 pi s_V / K_u,max",
-        fmt_opt(paper_d.force_loop.k_f_upper, 3),
-        fmt_opt(auto_d.force_loop.k_f_upper, 3),
-        format!("{}", paper::K_F_UPPER),
-    );
-    row(
-        &mut s,
-        "K_f max for margins, continuous",
-        fmt_opt(paper_d.force_loop.k_f_max_for_margins, 4),
-        fmt_opt(auto_d.force_loop.k_f_max_for_margins, 4),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "K_f max for margins, sampled loop",
-        fmt_opt(paper_d.force_loop.k_f_max_for_margins_discrete, 4),
-        fmt_opt(auto_d.force_loop.k_f_max_for_margins_discrete, 4),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "force crossover (Hz)",
-        fmt_opt(paper_d.force_loop.crossover_hz, 2),
-        fmt_opt(auto_d.force_loop.crossover_hz, 2),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "force PM (deg)",
-        fmt_opt(paper_d.force_loop.phase_margin_deg, 2),
-        fmt_opt(auto_d.force_loop.phase_margin_deg, 2),
-        format!("{}", paper::PM_F_DEG),
-    );
-    row(
-        &mut s,
-        "force GM (dB)",
-        fmt_opt(paper_d.force_loop.gain_margin_db, 2),
-        fmt_opt(auto_d.force_loop.gain_margin_db, 2),
-        format!("{}", paper::GM_F_DB),
-    );
-    row(
-        &mut s,
-        "force bandwidth (Hz)",
-        fmt_opt(paper_d.force_loop.bandwidth_hz, 2),
-        fmt_opt(auto_d.force_loop.bandwidth_hz, 2),
-        format!("{}", paper::BW_F_HZ),
-    );
-    row(
-        &mut s,
-        "static error 1/(K_v K_f) (%)",
-        format!("{:.3}", paper_d.static_error_pct),
-        format!("{:.3}", auto_d.static_error_pct),
-        format!("{}", paper::STATIC_ERROR_PCT),
-    );
-    row(
-        &mut s,
-        "static error exact (%)",
-        format!("{:.3}", paper_d.static_error_exact_pct),
-        format!("{:.3}", auto_d.static_error_exact_pct),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "disturbance, transparent (N/(m/s))",
-        format!("{:.3}", paper_d.disturbance_n_per_mps),
-        format!("{:.3}", auto_d.disturbance_n_per_mps),
-        "0.2 N at 0.1 m/s".into(),
-    );
-    row(
-        &mut s,
-        "disturbance with device viscosity (N/(m/s))",
-        format!("{:.3}", paper_d.disturbance_with_device_viscosity_n_per_mps),
-        format!("{:.3}", auto_d.disturbance_with_device_viscosity_n_per_mps),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "discrete velocity PM / GM",
-        format!(
-            "{} deg / {} dB",
-            fmt_opt(paper_d.discrete.velocity_loop.phase_margin_deg, 2),
-            fmt_opt(paper_d.discrete.velocity_loop.gain_margin_db, 2)
+    // Each row: name, how to read it from a design, the paper's value.
+    type Cell = fn(&Design) -> String;
+    let rows: Vec<(&str, Cell, String)> = vec![
+        (
+            "F_V1",
+            |d| d.velocity_loop.filter.describe(),
+            "Chebyshev I, order 3, 1 dB, 59.6 Hz".into(),
         ),
-        format!(
-            "{} deg / {} dB",
-            fmt_opt(auto_d.discrete.velocity_loop.phase_margin_deg, 2),
-            fmt_opt(auto_d.discrete.velocity_loop.gain_margin_db, 2)
+        (
+            "F_V1 attenuation at s_r (dB)",
+            |d| format!("{:.2}", d.velocity_loop.attenuation_at_s_r_db),
+            paper::ATTENUATION_DB.to_string(),
         ),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "discrete force PM / GM",
-        format!(
-            "{} deg / {} dB",
-            fmt_opt(paper_d.discrete.force_loop.phase_margin_deg, 2),
-            fmt_opt(paper_d.discrete.force_loop.gain_margin_db, 2)
+        (
+            "s_p (Hz)",
+            |d| format!("{:.3}", d.velocity_loop.s_p_hz),
+            paper::S_P_HZ.to_string(),
         ),
-        format!(
-            "{} deg / {} dB",
-            fmt_opt(auto_d.discrete.force_loop.phase_margin_deg, 2),
-            fmt_opt(auto_d.discrete.force_loop.gain_margin_db, 2)
+        (
+            "K_v (N s/m)",
+            |d| format!("{:.2}", d.velocity_loop.k_v),
+            paper::K_V.to_string(),
         ),
-        String::new(),
-    );
-    row(
-        &mut s,
-        "K_f at discrete GM = 0 dB",
-        fmt_opt(paper_d.discrete.k_f_critical, 3),
-        fmt_opt(auto_d.discrete.k_f_critical, 3),
-        String::new(),
-    );
+        (
+            "velocity crossover (Hz)",
+            |d| fmt_opt(d.velocity_loop.crossover_hz, 2),
+            String::new(),
+        ),
+        (
+            "velocity PM (deg)",
+            |d| fmt_opt(d.velocity_loop.phase_margin_deg, 2),
+            paper::PM_V_DEG.to_string(),
+        ),
+        (
+            "velocity GM (dB)",
+            |d| fmt_opt(d.velocity_loop.gain_margin_db, 2),
+            paper::GM_V_DB.to_string(),
+        ),
+        (
+            "velocity bandwidth s_V (Hz)",
+            |d| fmt_opt(d.velocity_loop.bandwidth_hz, 2),
+            paper::S_V_HZ.to_string(),
+        ),
+        (
+            "F_f",
+            |d| d.force_loop.filter.describe(),
+            "Butterworth, order 2, 7.1 Hz".into(),
+        ),
+        (
+            "K_f (m/(s N))",
+            |d| format!("{:.4}", d.force_loop.k_f),
+            paper::K_F.to_string(),
+        ),
+        (
+            "K_F upper limit 2 pi s_V / K_u,max",
+            |d| fmt_opt(d.force_loop.k_f_upper, 3),
+            paper::K_F_UPPER.to_string(),
+        ),
+        (
+            "K_f max for margins, continuous",
+            |d| fmt_opt(d.force_loop.k_f_max_for_margins, 4),
+            String::new(),
+        ),
+        (
+            "K_f max for margins, sampled loop",
+            |d| fmt_opt(d.force_loop.k_f_max_for_margins_discrete, 4),
+            String::new(),
+        ),
+        (
+            "force crossover (Hz)",
+            |d| fmt_opt(d.force_loop.crossover_hz, 2),
+            String::new(),
+        ),
+        (
+            "force PM (deg)",
+            |d| fmt_opt(d.force_loop.phase_margin_deg, 2),
+            paper::PM_F_DEG.to_string(),
+        ),
+        (
+            "force GM (dB)",
+            |d| fmt_opt(d.force_loop.gain_margin_db, 2),
+            paper::GM_F_DB.to_string(),
+        ),
+        (
+            "force bandwidth (Hz)",
+            |d| fmt_opt(d.force_loop.bandwidth_hz, 2),
+            paper::BW_F_HZ.to_string(),
+        ),
+        (
+            "static error 1/(K_v K_f) (%)",
+            |d| format!("{:.3}", d.static_error_pct),
+            paper::STATIC_ERROR_PCT.to_string(),
+        ),
+        (
+            "static error exact (%)",
+            |d| format!("{:.3}", d.static_error_exact_pct),
+            String::new(),
+        ),
+        (
+            "disturbance, transparent (N/(m/s))",
+            |d| format!("{:.3}", d.disturbance_n_per_mps),
+            "0.2 N at 0.1 m/s".into(),
+        ),
+        (
+            "disturbance with device viscosity (N/(m/s))",
+            |d| format!("{:.3}", d.disturbance_with_device_viscosity_n_per_mps),
+            String::new(),
+        ),
+        (
+            "discrete velocity PM / GM",
+            |d| margin_pair(&d.discrete.velocity_loop),
+            String::new(),
+        ),
+        (
+            "discrete force PM / GM",
+            |d| margin_pair(&d.discrete.force_loop),
+            String::new(),
+        ),
+        (
+            "K_f at discrete GM = 0 dB",
+            |d| fmt_opt(d.discrete.k_f_critical, 3),
+            String::new(),
+        ),
+    ];
+    for (name, cell, paper_value) in &rows {
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {paper_value} |",
+            cell(paper_d),
+            cell(auto_d)
+        );
+    }
 
     // Continuous vs discrete.
     let _ = writeln!(
@@ -469,6 +414,14 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         let _ = writeln!(s, "- {d}");
     }
     s
+}
+
+fn margin_pair(m: &haptex_control::design::LoopMargins) -> String {
+    format!(
+        "{} deg / {} dB",
+        fmt_opt(m.phase_margin_deg, 2),
+        fmt_opt(m.gain_margin_db, 2)
+    )
 }
 
 fn round_pairs(v: &[(f64, f64)]) -> Vec<(f64, f64)> {

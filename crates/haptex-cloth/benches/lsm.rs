@@ -1,4 +1,4 @@
-//! One 40 ms LSM step per grid size (settling cloth, 10 local–global iterations).
+//! One 40 ms LSM step per grid size (a settling cloth, the default solver iterations).
 use criterion::{Criterion, criterion_group, criterion_main};
 use haptex_cloth::lsm::{Clamp, Cloth};
 use haptex_cloth::{Library, Material};

@@ -12,21 +12,28 @@
 //! `½ xᵀ Q x` with a constant matrix `Q` built from cotangent weights of each edge's two
 //! triangles and scaled so that a cylinder of curvature κ stores `B κ²/2` per area; gravity.
 //!
-//! **Integrator: projective dynamics** (Bouaziz et al. 2014) with implicit Euler. Each
-//! step minimises `‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² g`, by alternating a
-//! local step (each term's projection: tensile terms project `a` to the length at which a
-//! spring of the system stiffness `w` carries the true tension, `p = â(|a| − T(ε)/w)`;
-//! diagonal terms to unit length) and a global step with the constant matrix
-//! `M/h² + Σ w AᵀA + Q`, factored once (faer's sparse Cholesky with a fill-reducing
-//! ordering). Why: explicit integration cannot take 40 ms steps for fabrics (in-plane wave
-//! speed ~100 m/s), implicit Euler with Newton needs a new factorisation every step,
-//! while projective dynamics is unconditionally stable and factors once; the price is
-//! linear convergence of the local–global iterations, which the warm start across steps
-//! absorbs for a cloth settling under gravity. Hysteresis (RT, 2HG, 2HB) is not in the
-//! LSM dynamics; it is part of the material laws and of the virtual tests.
+//! **Integrator: implicit Euler, solved by L-BFGS on the projective-dynamics matrix.**
+//! Each step minimises `Φ(x) = ‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² (g + f/m)`.
+//! Projective dynamics (Bouaziz et al. 2014) writes every term as a weighted distance to a
+//! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA + Q` constant: factored
+//! once (faer's sparse Cholesky, free nodes in nested-dissection order) and reused by
+//! every step. Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned
+//! by `H₀`; plain, it converges very slowly for a sagging cloth, because `H₀` counts the full
+//! tensile stiffness in every direction while across the cloth the true stiffness is only
+//! the small membrane tension. We therefore use `H₀` as the initial Hessian of L-BFGS
+//! (Liu, Bouaziz & Kavan 2017): the first iteration is the projective-dynamics step, and the
+//! curvature pairs correct `H₀` where it is wrong. The pairs are kept from step to step
+//! (differences of `∇Φ` do not see `y`), an Armijo line search on `Φ` guards every step,
+//! and the iteration count per step is fixed (a real-time step has a fixed budget). Why not
+//! the alternatives: explicit integration cannot take 40 ms steps for fabrics (in-plane
+//! wave speed ~100 m/s); Newton needs a new factorisation per iteration; XPBD and plain
+//! projective dynamics converge too slowly on stiff, nearly inextensible fabrics. The
+//! tensile work is tabulated (a cubic Hermite in `(ε/ε_m)^{1/4}`) so no `powf` runs per term.
+//! Hysteresis (RT, 2HG, 2HB) is not in the LSM dynamics; it is part of the material laws and
+//! of the virtual tests.
 //!
-//! The static equilibrium of the same energy is solved by the same local–global
-//! iterations without the inertia term, to a tight tolerance.
+//! The static equilibrium of the same energy is solved by the same L-BFGS without the
+//! inertia term, to a tight tolerance.
 //!
 //! **Interface for the small-scale models**: external forces on nodes, positional
 //! constraints (refactoring the system), the state of a region, and a region's linearised
@@ -61,97 +68,364 @@ impl Clamp {
     }
 }
 
-/// The system matrix as lower-triangle triplets, factored by faer's sparse Cholesky
-/// (fill-reducing ordering), solved for the three coordinates at once.
-struct Sparse {
+/// Sentinel for a fixed node in a term's free-index list.
+const FIXED: u32 = u32::MAX;
+
+/// The constant system matrix, factored once by faer's sparse Cholesky. The free nodes are
+/// numbered in a nested-dissection order of the grid (see [`nested_dissection`]), so the
+/// factor is computed without a further fill-reducing permutation; solves run on one core
+/// with a preallocated workspace (no allocation per solve).
+struct Factor {
     n: usize,
-    entries: Vec<faer::sparse::Triplet<usize, usize, f64>>,
-    llt: Option<faer::sparse::linalg::solvers::Llt<usize, f64>>,
+    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    values: Vec<f64>,
 }
 
-impl std::fmt::Debug for Sparse {
+impl std::fmt::Debug for Factor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "Sparse {{ n: {}, entries: {} }}",
+            "Factor {{ n: {}, nnz(L): {} }}",
             self.n,
-            self.entries.len()
+            self.values.len()
         )
     }
 }
 
-impl Clone for Sparse {
-    fn clone(&self) -> Self {
-        let mut s = Sparse {
-            n: self.n,
-            entries: self.entries.clone(),
-            llt: None,
+impl Factor {
+    /// Factor the symmetric matrix given by its upper-triangle triplets (duplicates add;
+    /// faer reads the upper side as-is when no ordering is asked of it).
+    fn new(
+        n: usize,
+        entries: &[faer::sparse::Triplet<usize, usize, f64>],
+    ) -> Result<Factor, String> {
+        use faer::sparse::linalg::cholesky::{
+            CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
         };
-        s.factor();
-        s
+        let m = faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(n, n, entries)
+            .map_err(|e| format!("the system matrix could not be built: {e:?}"))?;
+        let symbolic = factorize_symbolic_cholesky(
+            m.symbolic(),
+            faer::Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| format!("the symbolic factorisation failed: {e:?}"))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut mem = faer::dyn_stack::MemBuffer::new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
+        );
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                m.as_ref(),
+                faer::Side::Upper,
+                Default::default(),
+                faer::Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|_| {
+                "the system matrix is not positive definite (is the cloth held at all?)".to_string()
+            })?;
+        Ok(Factor {
+            n,
+            symbolic,
+            values,
+        })
+    }
+
+    /// Workspace a three-column solve needs.
+    fn scratch(&self) -> faer::dyn_stack::StackReq {
+        self.symbolic
+            .solve_in_place_scratch::<f64>(3, faer::Par::Seq)
+    }
+
+    /// Solve in place for the three coordinates, `x` interleaved (`[x₀ y₀ z₀ x₁ …]`).
+    fn solve3(&self, x: &mut [f64], mem: &mut faer::dyn_stack::MemBuffer) {
+        use faer::sparse::linalg::cholesky::LltRef;
+        let rhs = faer::MatMut::from_row_major_slice_mut(x, self.n, 3);
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            faer::Conj::No,
+            rhs,
+            faer::Par::Seq,
+            faer::dyn_stack::MemStack::new(mem),
+        );
+    }
+
+    /// Bytes of the factor: its values and (an upper bound of) its row indices.
+    fn bytes(&self) -> usize {
+        self.values.len() * (std::mem::size_of::<f64>() + std::mem::size_of::<usize>())
+            + self.n * 4 * std::mem::size_of::<usize>()
     }
 }
 
-impl Sparse {
-    fn new(n: usize) -> Self {
-        Sparse {
-            n,
-            entries: Vec::new(),
-            llt: None,
-        }
-    }
-    fn add(&mut self, i: usize, j: usize, v: f64) {
-        let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        self.entries.push(faer::sparse::Triplet::new(i, j, v));
-    }
-    fn factor(&mut self) -> bool {
-        // One core: the LSM thread shares the machine with the haptic thread.
-        faer::set_global_parallelism(faer::Par::Seq);
-        let Ok(m) = faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(
-            self.n,
-            self.n,
-            &self.entries,
-        ) else {
-            return false;
-        };
-        match m.sp_cholesky(faer::Side::Lower) {
-            Ok(l) => {
-                self.llt = Some(l);
-                true
+/// Free nodes of an `n×n` grid in nested-dissection order: split the box across its longer
+/// side by a separator two grid lines wide (the bending stencil couples nodes two lines
+/// apart), order each half recursively, then the separator. For a 2-D grid this keeps the
+/// Cholesky fill at O(N log N) (George 1973), well below minimum-degree orderings.
+fn nested_dissection(n: usize, fixed: &[bool]) -> Vec<usize> {
+    fn rec(n: usize, fixed: &[bool], i: (usize, usize), j: (usize, usize), out: &mut Vec<usize>) {
+        let (wi, wj) = (i.1 - i.0, j.1 - j.0);
+        let push = |out: &mut Vec<usize>, i: (usize, usize), j: (usize, usize)| {
+            for jj in j.0..j.1 {
+                for ii in i.0..i.1 {
+                    let k = jj * n + ii;
+                    if !fixed[k] {
+                        out.push(k);
+                    }
+                }
             }
-            Err(_) => false,
+        };
+        if wi * wj <= 48 || wi.max(wj) < 6 {
+            push(out, i, j);
+            return;
+        }
+        if wi >= wj {
+            let m = i.0 + wi / 2 - 1;
+            rec(n, fixed, (i.0, m), j, out);
+            rec(n, fixed, (m + 2, i.1), j, out);
+            push(out, (m, m + 2), j);
+        } else {
+            let m = j.0 + wj / 2 - 1;
+            rec(n, fixed, i, (j.0, m), out);
+            rec(n, fixed, i, (m + 2, j.1), out);
+            push(out, i, (m, m + 2));
         }
     }
-    fn solve3(&self, x: &mut [[f64; 3]]) {
-        use faer::linalg::solvers::SolveCore;
-        let Some(l) = &self.llt else { return };
-        let mut m = faer::Mat::<f64>::from_fn(self.n, 3, |i, j| x[i][j]);
-        l.solve_in_place_with_conj(faer::Conj::No, m.as_mut());
-        for (i, row) in x.iter_mut().enumerate() {
-            *row = [m[(i, 0)], m[(i, 1)], m[(i, 2)]];
+    let mut out = Vec::with_capacity(n * n);
+    rec(n, fixed, (0, n), (0, n), &mut out);
+    out
+}
+
+/// Solver iterations per step by default: at 64² the one-step and trajectory errors
+/// against steps solved to convergence change little beyond it (`haptex cloth --bench`),
+/// and it keeps a 128² step within the 40 ms of the LSM's period on one core.
+pub const DEFAULT_ITERATIONS: usize = 6;
+
+/// L-BFGS memory (curvature pairs kept).
+const AA: usize = 5;
+
+/// Preallocated buffers of the solver: nothing is allocated per step. Vectors over the free
+/// nodes are interleaved, `[x₀ y₀ z₀ x₁ …]`.
+struct Work {
+    /// Gradient of the objective at `cur`, and at the previous iterate.
+    grad: Vec<f64>,
+    grad_old: Vec<f64>,
+    /// Current and previous iterate.
+    cur: Vec<f64>,
+    x_old: Vec<f64>,
+    /// Search direction (negated).
+    dir: Vec<f64>,
+    /// Curvature pairs (ring of `AA`).
+    s: Vec<Vec<f64>>,
+    y_hist: Vec<Vec<f64>>,
+    /// Ring position, pairs in use, `1/sᵀy`, and whether the pairs are of a dynamic solve.
+    head: usize,
+    count: usize,
+    rho: [f64; AA],
+    lbfgs_dynamic: bool,
+    /// Inertia target and the previous positions (full node arrays).
+    y: Vec<[f64; 3]>,
+    prev: Vec<[f64; 3]>,
+    mem: faer::dyn_stack::MemBuffer,
+    req: faer::dyn_stack::StackReq,
+}
+
+impl Work {
+    fn new(nodes: usize, nf: usize, req: faer::dyn_stack::StackReq) -> Work {
+        let v = || vec![0.0; 3 * nf];
+        Work {
+            grad: v(),
+            grad_old: v(),
+            cur: v(),
+            x_old: v(),
+            dir: v(),
+            s: (0..AA).map(|_| v()).collect(),
+            y_hist: (0..AA).map(|_| v()).collect(),
+            head: 0,
+            count: 0,
+            rho: [0.0; AA],
+            lbfgs_dynamic: false,
+            y: vec![[0.0; 3]; nodes],
+            prev: vec![[0.0; 3]; nodes],
+            mem: faer::dyn_stack::MemBuffer::new(req),
+            req,
         }
     }
     fn bytes(&self) -> usize {
-        // Triplets kept for cloning plus an estimate of the factor (the same order).
-        self.entries.len() * std::mem::size_of::<faer::sparse::Triplet<usize, usize, f64>>() * 3
+        let f = std::mem::size_of::<f64>();
+        (5 + 2 * AA) * self.grad.len() * f
+            + 2 * self.y.len() * 3 * f
+            + self.req.unaligned_bytes_required()
     }
 }
 
-/// A linear term `v = Σ c_k x_k` over up to four nodes with weight `w`.
-#[derive(Clone, Copy, Debug)]
-struct Term {
-    nodes: [usize; 3],
-    coef: [f64; 3],
-    w: f64,
-    kind: TermKind,
+impl Clone for Work {
+    /// A copy with the same L-BFGS memory (a cloned cloth steps exactly as the original).
+    fn clone(&self) -> Work {
+        Work {
+            grad: self.grad.clone(),
+            grad_old: self.grad_old.clone(),
+            cur: self.cur.clone(),
+            x_old: self.x_old.clone(),
+            dir: self.dir.clone(),
+            s: self.s.clone(),
+            y_hist: self.y_hist.clone(),
+            head: self.head,
+            count: self.count,
+            rho: self.rho,
+            lbfgs_dynamic: self.lbfgs_dynamic,
+            y: self.y.clone(),
+            prev: self.prev.clone(),
+            mem: faer::dyn_stack::MemBuffer::new(self.req),
+            req: self.req,
+        }
+    }
+}
+
+impl std::fmt::Debug for Work {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Work {{ free: {} }}", self.grad.len() / 3)
+    }
+}
+
+/// The four linear terms of one triangle shape: warp `a = F e_u`, weft `b = F e_v` and the
+/// two diagonals `d± = F (e_u ± e_v)/√2`, each `Σ c_k x_k` over the triangle's nodes, with
+/// their weights `w` (system stiffness × rest area) and the rest area. On the regular grid
+/// there are two shapes (the two triangles of a cell), so the per-triangle data is only the
+/// node indices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Shape {
+    coef: [[f64; 3]; 4],
+    w: [f64; 4],
     area: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum TermKind {
-    Warp,
-    Weft,
-    Diagonal,
+/// A triangle: its nodes, their free indices ([`FIXED`] for a held node) and its shape.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    nodes: [u32; 3],
+    free: [u32; 3],
+    shape: u32,
+}
+
+/// One bending hinge of the quadratic model: energy `½ |Σ c_k x_k|²` over the edge's two
+/// nodes and the two opposite ones; the coefficients (which carry the stiffness) are in a
+/// table shared by hinges of the same shape.
+#[derive(Clone, Copy, Debug)]
+struct Hinge {
+    nodes: [u32; 4],
+    shape: u32,
+}
+
+/// Index of `v` in `table` (appending it when new), matching within a relative 1e-9: the
+/// grid's repeated shapes differ only by rounding.
+fn intern<const K: usize>(table: &mut Vec<[f64; K]>, v: [f64; K]) -> u32 {
+    let scale = v.iter().fold(0.0f64, |m, c| m.max(c.abs())).max(1e-300);
+    if let Some(i) = table
+        .iter()
+        .position(|t| t.iter().zip(&v).all(|(a, b)| (a - b).abs() <= 1e-9 * scale))
+    {
+        return i as u32;
+    }
+    table.push(v);
+    (table.len() - 1) as u32
+}
+
+/// Cells of the tensile law's table, in `u = (ε/ε_m)^{1/4}` from 0 to `U_MAX^{1/4}`.
+const LAW_CELLS: usize = 1024;
+/// Largest tabulated strain, in units of EMT.
+const U_MAX: f64 = 1.5;
+
+/// The loading law of a tensile direction, `T = T_m [(1−α) rⁿ + α r]`, `r = ε/ε_m`, and its
+/// work `W = ε_m ∫₀ʳ T dr`, as in [`crate::material::Tensile`]. The local step evaluates
+/// it for every tensile term on every iteration, so the power part of `W` is tabulated as
+/// a piecewise cubic Hermite in `u = r^{1/4}` (where it goes as `u^{4n+4}`: the cells
+/// crowd towards small strains, where the relative accuracy matters) and its
+/// tension is the table's exact derivative; the linear part is exact. Tension and energy
+/// stay consistent and continuously differentiable, which the line search relies on.
+/// Compression (the small linear part) and strains beyond 1.5 EMT use the formula.
+#[derive(Clone, Debug)]
+struct Law {
+    inv_eps: f64,
+    eps: f64,
+    n: f64,
+    /// `T_m (1 − α)`, `T_m α`.
+    a: f64,
+    b: f64,
+    inv_du: f64,
+    /// Per cell, the cubic's coefficients in the local coordinate `t ∈ [0, 1)`.
+    cells: Vec<[f64; 4]>,
+}
+
+impl Law {
+    fn new(t: &crate::material::Tensile) -> Law {
+        let a = t.t_m * (1.0 - crate::material::ALPHA);
+        let n = t.n;
+        let du = U_MAX.sqrt().sqrt() / LAW_CELLS as f64;
+        // Power part P(u) = ε_m a u^{4n+4}/(n+1) and dP/du · du at the knots.
+        let knot = |u: f64| {
+            let p = t.eps_m * a * u.powf(4.0 * n + 4.0) / (n + 1.0);
+            let s = 4.0 * t.eps_m * a * u.powf(4.0 * n + 3.0) * du;
+            (p, s)
+        };
+        let cells = (0..LAW_CELLS)
+            .map(|c| {
+                let (w0, s0) = knot(c as f64 * du);
+                let (w1, s1) = knot((c + 1) as f64 * du);
+                [
+                    w0,
+                    s0,
+                    3.0 * (w1 - w0) - 2.0 * s0 - s1,
+                    2.0 * (w0 - w1) + s0 + s1,
+                ]
+            })
+            .collect();
+        Law {
+            inv_eps: 1.0 / t.eps_m,
+            eps: t.eps_m,
+            n,
+            a,
+            b: t.t_m * crate::material::ALPHA,
+            inv_du: 1.0 / du,
+            cells,
+        }
+    }
+
+    /// Tension and work per area at strain `e`, from the formula.
+    fn exact(&self, e: f64) -> (f64, f64) {
+        let r = e * self.inv_eps;
+        if r <= 0.0 {
+            return (self.b * r, 0.5 * self.b * self.eps * r * r);
+        }
+        let rn = r.powf(self.n);
+        (
+            self.a * rn + self.b * r,
+            self.eps * (self.a * rn * r / (self.n + 1.0) + 0.5 * self.b * r * r),
+        )
+    }
+
+    /// Tension and work per area at strain `e`.
+    #[inline]
+    fn eval(&self, e: f64) -> (f64, f64) {
+        let r = e * self.inv_eps;
+        if !(r > 0.0 && r < U_MAX) {
+            return self.exact(e);
+        }
+        let u = r.sqrt().sqrt();
+        let s = u * self.inv_du;
+        let c = (s as usize).min(LAW_CELLS - 1);
+        let t = s - c as f64;
+        let k = &self.cells[c];
+        let work = k[0] + t * (k[1] + t * (k[2] + t * k[3]));
+        let dw_dt = k[1] + t * (2.0 * k[2] + t * 3.0 * k[3]);
+        // dP/dε = (dP/dt)(dt/du)(du/dε), du/dε = 1/(4 u³ ε_m).
+        (
+            dw_dt * self.inv_du / (4.0 * u * u * u * self.eps) + self.b * r,
+            work + 0.5 * self.b * self.eps * r * r,
+        )
+    }
 }
 
 /// The cloth.
@@ -168,19 +442,22 @@ pub struct Cloth {
     mass: Vec<f64>,
     fixed: Vec<bool>,
     rest: Vec<[f64; 3]>,
-    terms: Vec<Term>,
-    q: Vec<(usize, usize, f64)>,
-    mat: Material,
+    tris: Vec<Tri>,
+    shapes: Vec<Shape>,
+    hinges: Vec<Hinge>,
+    hinge_shapes: Vec<[f64; 4]>,
+    laws: [Law; 2],
     clamp: Clamp,
     h: f64,
     gravity: f64,
     damping: f64,
-    /// Free-node numbering (−1 for fixed nodes) and its inverse.
+    /// Free-node numbering (−1 for fixed nodes, nested-dissection order) and its inverse.
     map: Vec<isize>,
     free: Vec<usize>,
-    system: Sparse,
-    statics: Option<Sparse>,
-    /// Local–global iterations per step.
+    system: std::sync::Arc<Factor>,
+    statics: Option<std::sync::Arc<Factor>>,
+    work: Work,
+    /// Solver iterations per step (default [`DEFAULT_ITERATIONS`]).
     pub iterations: usize,
     /// External force on each node (from the small-scale models at the contacts), N.
     f_ext: Vec<[f64; 3]>,
@@ -211,6 +488,11 @@ fn cot(a: [f64; 2], b: [f64; 2]) -> f64 {
     dot / cross
 }
 
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
 impl Cloth {
     /// A flat cloth of `n×n` nodes, side `side` m, step `h` s.
     pub fn new(mat: &Material, n: usize, side: f64, clamp: Clamp, h: f64) -> Result<Cloth, String> {
@@ -237,15 +519,14 @@ impl Cloth {
                 rest[id(i, j)] = [i as f64 * dx, j as f64 * dx, 0.0];
             }
         }
-        let mut tris = Vec::new();
+        let mut corners = Vec::new();
         for j in 0..n - 1 {
             for i in 0..n - 1 {
-                tris.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
-                tris.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+                corners.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
+                corners.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
             }
         }
         let mut mass = vec![0.0; n * n];
-        let mut terms = Vec::new();
         let tw = &mat.tensile_warp;
         let tf = &mat.tensile_weft;
         // System stiffness of the tensile terms: the loading tangent at 1 % strain or at
@@ -258,7 +539,9 @@ impl Cloth {
         };
         let (kw, kf) = (k_of(tw), k_of(tf));
         let kd = 2.0 * mat.shear.g;
-        for t in &tris {
+        let mut shape_keys: Vec<[f64; 13]> = Vec::new();
+        let mut tris = Vec::with_capacity(corners.len());
+        for t in &corners {
             let p = [
                 [rest[t[0]][0], rest[t[0]][1]],
                 [rest[t[1]][0], rest[t[1]][1]],
@@ -268,49 +551,41 @@ impl Cloth {
             for &k in t {
                 mass[k] += mat.density * area / 3.0;
             }
-            terms.push(Term {
-                nodes: *t,
-                coef: cu,
-                w: area * kw,
-                kind: TermKind::Warp,
-                area,
-            });
-            terms.push(Term {
-                nodes: *t,
-                coef: cv,
-                w: area * kf,
-                kind: TermKind::Weft,
-                area,
-            });
+            let mut key = [0.0; 13];
+            key[..3].copy_from_slice(&cu);
+            key[3..6].copy_from_slice(&cv);
+            key[12] = area;
             let s = std::f64::consts::FRAC_1_SQRT_2;
-            let dp = [
-                s * (cu[0] + cv[0]),
-                s * (cu[1] + cv[1]),
-                s * (cu[2] + cv[2]),
-            ];
-            let dm = [
-                s * (cu[0] - cv[0]),
-                s * (cu[1] - cv[1]),
-                s * (cu[2] - cv[2]),
-            ];
-            terms.push(Term {
-                nodes: *t,
-                coef: dp,
-                w: area * kd,
-                kind: TermKind::Diagonal,
-                area,
-            });
-            terms.push(Term {
-                nodes: *t,
-                coef: dm,
-                w: area * kd,
-                kind: TermKind::Diagonal,
-                area,
+            for k in 0..3 {
+                key[6 + k] = s * (cu[k] + cv[k]);
+                key[9 + k] = s * (cu[k] - cv[k]);
+            }
+            // Coefficients scale as 1/dx and the area as dx²: intern on dimensionless keys.
+            let mut unit = key;
+            unit[..12].iter_mut().for_each(|c| *c *= dx);
+            unit[12] /= dx * dx;
+            let shape = intern(&mut shape_keys, unit);
+            tris.push(Tri {
+                nodes: t.map(|k| k as u32),
+                free: [FIXED; 3],
+                shape,
             });
         }
+        let shapes: Vec<Shape> = shape_keys
+            .iter()
+            .map(|u| {
+                let c = |k: usize| [u[k] / dx, u[k + 1] / dx, u[k + 2] / dx];
+                let area = u[12] * dx * dx;
+                Shape {
+                    coef: [c(0), c(3), c(6), c(9)],
+                    w: [area * kw, area * kf, area * kd, area * kd],
+                    area,
+                }
+            })
+            .collect();
         // Bending: quadratic model over interior edges.
         let mut edges: std::collections::BTreeMap<(usize, usize), Vec<usize>> = Default::default();
-        for t in &tris {
+        for t in &corners {
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
                 let opp = t[(e + 2) % 3];
@@ -318,7 +593,8 @@ impl Cloth {
             }
         }
         let p2 = |k: usize| [rest[k][0], rest[k][1]];
-        let mut qraw: Vec<(usize, usize, f64)> = Vec::new();
+        let mut hinges: Vec<Hinge> = Vec::new();
+        let mut hinge_shapes: Vec<[f64; 4]> = Vec::new();
         for (&(x0, x1), opp) in &edges {
             if opp.len() != 2 {
                 continue;
@@ -337,16 +613,18 @@ impl Cloth {
             let kv = [c03 + c04, c01 + c02, -c01 - c03, -c02 - c04];
             let area = |a: [f64; 2], b: [f64; 2]| 0.5 * (a[0] * b[1] - a[1] * b[0]).abs();
             let a_sum = area(e0, e1) + area(e0, e2);
-            let scale = 3.0 / a_sum;
-            let nodes = [x0, x1, x2, x3];
-            for r in 0..4 {
-                for c in 0..4 {
-                    qraw.push((nodes[r], nodes[c], scale * kv[r] * kv[c]));
-                }
-            }
+            let scale = (3.0 / a_sum).sqrt();
+            let shape = intern(&mut hinge_shapes, kv.map(|c| c * scale * dx));
+            hinges.push(Hinge {
+                nodes: [x0 as u32, x1 as u32, x2 as u32, x3 as u32],
+                shape,
+            });
         }
-        // Scale Q so a cylinder of curvature κ stores B κ²/2 per area (calibrated on this
-        // mesh, warp and weft averaged).
+        hinge_shapes
+            .iter_mut()
+            .for_each(|s| s.iter_mut().for_each(|c| *c /= dx));
+        // Scale the hinges so a cylinder of curvature κ stores B κ²/2 per area (calibrated
+        // on this mesh, warp and weft averaged).
         let mut cal = 0.0;
         for dir in 0..2 {
             let kappa = 1.0 / side;
@@ -359,12 +637,10 @@ impl Cloth {
                     if dir == 0 { [u, p[1], z] } else { [p[0], u, z] }
                 })
                 .collect();
-            let mut e = 0.0;
-            for &(r, c, v) in &qraw {
-                e += 0.5
-                    * v
-                    * (pos[r][0] * pos[c][0] + pos[r][1] * pos[c][1] + pos[r][2] * pos[c][2]);
-            }
+            let e: f64 = hinges
+                .iter()
+                .map(|hg| hinge_energy(hg, &hinge_shapes, &pos))
+                .sum();
             let b = if dir == 0 {
                 mat.bending_warp.b
             } else {
@@ -374,24 +650,11 @@ impl Cloth {
             let inner = (side - 2.0 * dx) * side;
             cal += 0.5 * (0.5 * b * kappa * kappa * inner) / e.max(1e-300);
         }
-        // Merge duplicates (each node pair appears once per shared hinge).
-        qraw.sort_by_key(|a| (a.0, a.1));
-        let mut q: Vec<(usize, usize, f64)> = Vec::with_capacity(qraw.len() / 3);
-        for (r, c, v) in qraw {
-            match q.last_mut() {
-                Some(last) if last.0 == r && last.1 == c => last.2 += v * cal,
-                _ => q.push((r, c, v * cal)),
-            }
-        }
+        let root = cal.sqrt();
+        hinge_shapes
+            .iter_mut()
+            .for_each(|s| s.iter_mut().for_each(|c| *c *= root));
         let fixed: Vec<bool> = (0..n * n).map(|k| clamp.holds(n, k % n, k / n)).collect();
-        let mut map = vec![-1isize; n * n];
-        let mut free = Vec::new();
-        for k in 0..n * n {
-            if !fixed[k] {
-                map[k] = free.len() as isize;
-                free.push(k);
-            }
-        }
         let mut cloth = Cloth {
             n,
             side,
@@ -400,173 +663,206 @@ impl Cloth {
             mass,
             fixed,
             rest,
-            terms,
-            q,
-            mat: mat.clone(),
+            tris,
+            shapes,
+            hinges,
+            hinge_shapes,
+            laws: [Law::new(tw), Law::new(tf)],
             clamp,
             h,
             gravity: 9.80665,
             damping: 0.0,
-            map,
-            free,
-            system: Sparse::new(0),
+            map: Vec::new(),
+            free: Vec::new(),
+            system: std::sync::Arc::new(Factor::new(0, &[])?),
             statics: None,
-            iterations: 10,
+            work: Work::new(0, 0, faer::dyn_stack::StackReq::EMPTY),
+            iterations: DEFAULT_ITERATIONS,
             f_ext: vec![[0.0; 3]; n * n],
         };
-        cloth.system = cloth.assemble(true)?;
+        cloth.renumber()?;
         Ok(cloth)
     }
 
-    fn assemble(&self, inertia: bool) -> Result<Sparse, String> {
+    /// Number the free nodes (nested dissection), point the triangles at them, factor the
+    /// dynamic system and size the workspace.
+    fn renumber(&mut self) -> Result<(), String> {
+        self.free = nested_dissection(self.n, &self.fixed);
+        self.map = vec![-1; self.x.len()];
+        for (fi, &k) in self.free.iter().enumerate() {
+            self.map[k] = fi as isize;
+        }
+        let map = &self.map;
+        for t in &mut self.tris {
+            t.free = t.nodes.map(|k| {
+                let m = map[k as usize];
+                if m < 0 { FIXED } else { m as u32 }
+            });
+        }
+        self.system = std::sync::Arc::new(self.assemble(true)?);
+        self.statics = None;
+        self.work = Work::new(self.x.len(), self.free.len(), self.system.scratch());
+        Ok(())
+    }
+
+    fn free_of(&self, node: u32) -> u32 {
+        let m = self.map[node as usize];
+        if m < 0 { FIXED } else { m as u32 }
+    }
+
+    fn assemble(&self, inertia: bool) -> Result<Factor, String> {
+        use faer::sparse::Triplet;
         let nf = self.free.len();
-        let mut m = Sparse::new(nf);
+        let mut m: Vec<Triplet<usize, usize, f64>> =
+            Vec::with_capacity(nf + 24 * self.tris.len() + 10 * self.hinges.len());
+        let mut add = |a: u32, b: u32, v: f64| {
+            if a != FIXED && b != FIXED && a <= b {
+                m.push(Triplet::new(a as usize, b as usize, v));
+            }
+        };
         if inertia {
             for (fi, &k) in self.free.iter().enumerate() {
-                m.add(fi, fi, self.mass[k] / (self.h * self.h));
+                add(fi as u32, fi as u32, self.mass[k] / (self.h * self.h));
             }
         }
-        for t in &self.terms {
-            for r in 0..3 {
-                for c in 0..3 {
-                    let (a, b) = (self.map[t.nodes[r]], self.map[t.nodes[c]]);
-                    if a >= 0 && b >= 0 && a >= b {
-                        m.add(a as usize, b as usize, t.w * t.coef[r] * t.coef[c]);
+        for t in &self.tris {
+            let sh = &self.shapes[t.shape as usize];
+            for term in 0..4 {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        add(
+                            t.free[r],
+                            t.free[c],
+                            sh.w[term] * sh.coef[term][r] * sh.coef[term][c],
+                        );
                     }
                 }
             }
         }
-        for &(r, c, v) in &self.q {
-            let (a, b) = (self.map[r], self.map[c]);
-            if a >= 0 && b >= 0 && a >= b {
-                m.add(a as usize, b as usize, v);
+        for hg in &self.hinges {
+            let c = &self.hinge_shapes[hg.shape as usize];
+            let f = hg.nodes.map(|k| self.free_of(k));
+            for r in 0..4 {
+                for s in 0..4 {
+                    add(f[r], f[s], c[r] * c[s]);
+                }
             }
         }
-        if m.factor() {
-            Ok(m)
-        } else {
-            Err("the system matrix is not positive definite (is the cloth held at all?)".into())
-        }
+        Factor::new(nf, &m)
     }
 
-    fn lin(&self, t: &Term, x: &[[f64; 3]]) -> [f64; 3] {
-        let mut v = [0.0; 3];
-        for k in 0..3 {
-            for d in 0..3 {
-                v[d] += t.coef[k] * x[t.nodes[k]][d];
-            }
-        }
-        v
-    }
-
-    /// One local–global iteration towards the minimiser with inertia target `y`
-    /// (`None`: static). Returns the largest node displacement.
-    fn iterate(&mut self, y: Option<&[[f64; 3]]>) -> f64 {
-        let nf = self.free.len();
-        let mut rhs = vec![[0.0f64; 3]; nf];
+    /// The objective `Φ(x)` at the current positions and its gradient over the free nodes
+    /// (into `work.grad`): elastic energy plus inertia `‖x − y‖²_M/(2h²)` when dynamic, or
+    /// plus the potential of gravity and the loads when static. The tensile and diagonal
+    /// terms contribute `A_tᵀ (area · T(|a|)/|a|) a`, which is `w A_tᵀ (a − p)` with the
+    /// projective-dynamics projection `p`; the hinges `Σ c c_kᵀ x`.
+    fn local(&mut self, dynamic: bool) -> f64 {
+        let x = &self.x;
+        let w = &mut self.work;
+        let grad = &mut w.grad;
+        let mut e = 0.0;
         let h2 = self.h * self.h;
-        if let Some(y) = y {
-            for (fi, &k) in self.free.iter().enumerate() {
-                for d in 0..3 {
-                    rhs[fi][d] += self.mass[k] / h2 * y[k][d];
-                }
-            }
-        } else {
-            for (fi, &k) in self.free.iter().enumerate() {
-                rhs[fi][2] -= self.mass[k] * self.gravity;
-                for d in 0..3 {
-                    rhs[fi][d] += self.f_ext[k][d];
-                }
+        for (fi, &k) in self.free.iter().enumerate() {
+            let p = x[k];
+            let o = 3 * fi;
+            if dynamic {
+                let (q, c) = (w.y[k], self.mass[k] / h2);
+                let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                grad[o..o + 3].copy_from_slice(&[c * d[0], c * d[1], c * d[2]]);
+                e += 0.5 * c * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            } else {
+                let f = self.f_ext[k];
+                let g = self.mass[k] * self.gravity;
+                grad[o..o + 3].copy_from_slice(&[-f[0], -f[1], g - f[2]]);
+                e += g * p[2] - (f[0] * p[0] + f[1] * p[1] + f[2] * p[2]);
             }
         }
-        for t in &self.terms {
-            let a = self.lin(t, &self.x);
-            let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-            let target = match t.kind {
-                TermKind::Warp | TermKind::Weft => {
-                    let law = if t.kind == TermKind::Warp {
-                        &self.mat.tensile_warp
-                    } else {
-                        &self.mat.tensile_weft
-                    };
-                    let k = t.w / t.area;
-                    len - law.loading(len - 1.0) / k
-                }
-                TermKind::Diagonal => 1.0,
-            };
-            let p = [
-                a[0] / len * target,
-                a[1] / len * target,
-                a[2] / len * target,
-            ];
-            for r in 0..3 {
-                let node = t.nodes[r];
-                let fi = self.map[node];
-                if fi < 0 {
-                    continue;
-                }
-                // w A_rᵀ (p − Σ_{fixed c} A_c x_c)
-                let mut fixed_part = [0.0; 3];
-                for c in 0..3 {
-                    if self.map[t.nodes[c]] < 0 {
-                        for d in 0..3 {
-                            fixed_part[d] += t.coef[c] * self.x[t.nodes[c]][d];
-                        }
+        for t in &self.tris {
+            let sh = &self.shapes[t.shape as usize];
+            let p = t.nodes.map(|k| x[k as usize]);
+            let mut acc = [[0.0; 3]; 3];
+            for term in 0..4 {
+                let c = sh.coef[term];
+                let a = [
+                    c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
+                    c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
+                    c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
+                ];
+                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
+                let strain = len - 1.0;
+                let (tension, energy) = if term < 2 {
+                    self.laws[term].eval(strain)
+                } else {
+                    let k = sh.w[term] / sh.area;
+                    (k * strain, 0.5 * k * strain * strain)
+                };
+                e += sh.area * energy;
+                let s = sh.area * tension / len;
+                for r in 0..3 {
+                    for d in 0..3 {
+                        acc[r][d] += c[r] * s * a[d];
                     }
                 }
-                for d in 0..3 {
-                    rhs[fi as usize][d] += t.w * t.coef[r] * (p[d] - fixed_part[d]);
+            }
+            for r in 0..3 {
+                let fi = t.free[r];
+                if fi != FIXED {
+                    let o = 3 * fi as usize;
+                    grad[o] += acc[r][0];
+                    grad[o + 1] += acc[r][1];
+                    grad[o + 2] += acc[r][2];
                 }
             }
         }
-        for &(r, c, v) in &self.q {
-            let (a, b) = (self.map[r], self.map[c]);
-            if a >= 0 && b < 0 {
+        for hg in &self.hinges {
+            let c = &self.hinge_shapes[hg.shape as usize];
+            let mut v = [0.0; 3];
+            for k in 0..4 {
+                let p = x[hg.nodes[k] as usize];
                 for d in 0..3 {
-                    rhs[a as usize][d] -= v * self.x[c][d];
+                    v[d] += c[k] * p[d];
+                }
+            }
+            e += 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            for k in 0..4 {
+                let m = self.map[hg.nodes[k] as usize];
+                if m >= 0 {
+                    let o = 3 * m as usize;
+                    for d in 0..3 {
+                        grad[o + d] += c[k] * v[d];
+                    }
                 }
             }
         }
-        let mat = if y.is_some() {
-            &self.system
-        } else {
-            self.statics.as_ref().unwrap_or(&self.system)
-        };
-        let mut change: f64 = 0.0;
-        let mut sol = rhs;
-        mat.solve3(&mut sol);
-        for (fi, &k) in self.free.iter().enumerate() {
-            for d in 0..3 {
-                change = change.max((sol[fi][d] - self.x[k][d]).abs());
-                self.x[k][d] = sol[fi][d];
-            }
-        }
-        change
+        e
     }
 
-    /// One time step.
+    /// Copy a flattened iterate into the free nodes' positions.
+    fn scatter(x: &mut [[f64; 3]], free: &[usize], flat: &[f64]) {
+        for (fi, &k) in free.iter().enumerate() {
+            x[k] = [flat[3 * fi], flat[3 * fi + 1], flat[3 * fi + 2]];
+        }
+    }
+
+    /// One time step (allocation-free).
     pub fn step(&mut self) {
         let h = self.h;
-        let prev = self.x.clone();
-        let y: Vec<[f64; 3]> = (0..self.x.len())
-            .map(|k| {
-                let mut p = self.x[k];
-                if !self.fixed[k] {
-                    for d in 0..3 {
-                        p[d] += h * self.v[k][d];
-                    }
-                    p[2] -= h * h * self.gravity;
-                    for d in 0..3 {
-                        p[d] += h * h * self.f_ext[k][d] / self.mass[k];
-                    }
+        let w = &mut self.work;
+        w.prev.copy_from_slice(&self.x);
+        for k in 0..self.x.len() {
+            let mut p = self.x[k];
+            if !self.fixed[k] {
+                for d in 0..3 {
+                    p[d] += h * self.v[k][d] + h * h * self.f_ext[k][d] / self.mass[k];
                 }
-                p
-            })
-            .collect();
-        self.solve(Some(&y), self.iterations, 0.0);
+                p[2] -= h * h * self.gravity;
+            }
+            w.y[k] = p;
+        }
+        self.solve(true, self.iterations, 0.0);
         for k in 0..self.x.len() {
             for d in 0..3 {
-                self.v[k][d] = (1.0 - self.damping) * (self.x[k][d] - prev[k][d]) / h;
+                self.v[k][d] = (1.0 - self.damping) * (self.x[k][d] - self.work.prev[k][d]) / h;
             }
         }
     }
@@ -574,9 +870,9 @@ impl Cloth {
     /// The static equilibrium of the same energy (from the current state), to `tol` m.
     pub fn solve_static(&mut self, tol: f64, max_iter: usize) -> Result<usize, String> {
         if self.statics.is_none() {
-            self.statics = Some(self.assemble(false)?);
+            self.statics = Some(std::sync::Arc::new(self.assemble(false)?));
         }
-        let (it, change) = self.solve(None, max_iter, tol);
+        let (it, change) = self.solve(false, max_iter, tol);
         if change < tol {
             Ok(it)
         } else {
@@ -594,137 +890,154 @@ impl Cloth {
     /// Elastic energy of a configuration, J.
     fn elastic(&self, x: &[[f64; 3]]) -> f64 {
         let mut e = 0.0;
-        for t in &self.terms {
-            let a = self.lin(t, x);
-            let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
-            let law = |l: &crate::material::Tensile| {
-                if strain >= 0.0 {
-                    l.loading_work(strain)
-                } else {
-                    0.5 * l.t_m * crate::material::ALPHA / l.eps_m * strain * strain
-                }
-            };
-            e += t.area
-                * match t.kind {
-                    TermKind::Warp => law(&self.mat.tensile_warp),
-                    TermKind::Weft => law(&self.mat.tensile_weft),
-                    TermKind::Diagonal => 0.5 * (t.w / t.area) * strain * strain,
-                };
-        }
-        for &(r, c, v) in &self.q {
-            let (a, b) = (x[r], x[c]);
-            e += 0.5 * v * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
-        }
-        e
-    }
-
-    /// The objective the local–global iterations decrease: inertia (when `y` is given),
-    /// gravity and elastic energy.
-    fn objective(&self, x: &[[f64; 3]], y: Option<&[[f64; 3]]>) -> f64 {
-        let mut e = self.elastic(x);
-        match y {
-            Some(y) => {
-                let h2 = self.h * self.h;
-                for k in 0..x.len() {
-                    let d = [x[k][0] - y[k][0], x[k][1] - y[k][1], x[k][2] - y[k][2]];
-                    e += 0.5 * self.mass[k] / h2 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                }
-            }
-            None => {
-                for k in 0..x.len() {
-                    e += self.mass[k] * self.gravity * x[k][2];
+        for t in &self.tris {
+            let sh = &self.shapes[t.shape as usize];
+            for term in 0..4 {
+                let mut a = [0.0; 3];
+                for k in 0..3 {
                     for d in 0..3 {
-                        e -= self.f_ext[k][d] * x[k][d];
+                        a[d] += sh.coef[term][k] * x[t.nodes[k] as usize][d];
                     }
                 }
+                let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
+                e += sh.area
+                    * if term < 2 {
+                        self.laws[term].eval(strain).1
+                    } else {
+                        0.5 * (sh.w[term] / sh.area) * strain * strain
+                    };
             }
         }
-        e
+        e + self
+            .hinges
+            .iter()
+            .map(|hg| hinge_energy(hg, &self.hinge_shapes, x))
+            .sum::<f64>()
     }
 
-    /// Run local–global iterations with Anderson acceleration (window 5, safeguarded: an
-    /// accelerated iterate is taken only when it lowers the objective below the plain
-    /// iterate's). Stops after `max_iter` iterations or when the plain step moves no node
-    /// more than `tol` m.
-    fn solve(&mut self, y: Option<&[[f64; 3]]>, max_iter: usize, tol: f64) -> (usize, f64) {
-        const M: usize = 5;
+    /// Minimise the objective by L-BFGS whose initial Hessian is the constant
+    /// projective-dynamics matrix `H₀ = M/h² + Σ w AᵀA + Q` (Liu, Bouaziz & Kavan 2017): the
+    /// first iteration is exactly a projective-dynamics local–global step, and the curvature
+    /// pairs of the last [`AA`] iterations correct `H₀` where it is wrong — above all across
+    /// the cloth, where `H₀` counts the full tensile stiffness while a sagging cloth only
+    /// resists by its small tension. Backtracking (Armijo) line search on the objective;
+    /// a pair with `sᵀy ≤ 0` is skipped, and a non-descent direction restarts from `H₀`.
+    /// Stops after `max_iter` iterations or when a step moves no node more than `tol` m.
+    /// Allocation-free.
+    fn solve(&mut self, dynamic: bool, max_iter: usize, tol: f64) -> (usize, f64) {
         let nf = self.free.len();
-        let flat = |x: &[[f64; 3]], free: &[usize]| -> Vec<f64> {
-            let mut v = Vec::with_capacity(3 * free.len());
-            for &k in free {
-                v.extend_from_slice(&x[k]);
-            }
-            v
+        if nf == 0 {
+            return (0, 0.0);
+        }
+        let factor = if dynamic {
+            self.system.clone()
+        } else {
+            self.statics.clone().unwrap_or_else(|| self.system.clone())
         };
-        let mut xk = flat(&self.x, &self.free);
-        let mut df: Vec<Vec<f64>> = Vec::new();
-        let mut dg: Vec<Vec<f64>> = Vec::new();
-        let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+        {
+            let w = &mut self.work;
+            for (fi, &k) in self.free.iter().enumerate() {
+                w.cur[3 * fi..3 * fi + 3].copy_from_slice(&self.x[k]);
+            }
+        }
+        let mut e = self.local(dynamic);
+        // Curvature pairs carry over between time steps: differences of the objective's
+        // gradient do not see the inertia target, and the elastic Hessian changes little in
+        // one step. A static solve starts afresh (its H₀ has no inertia).
+        if self.work.lbfgs_dynamic != dynamic {
+            self.work.count = 0;
+        }
+        self.work.lbfgs_dynamic = dynamic;
+        let (mut head, mut count) = (self.work.head, self.work.count);
+        let mut rho = self.work.rho;
+        let mut alpha = [0.0f64; AA];
         let mut change = f64::INFINITY;
         let mut it = 0;
         while it < max_iter {
             it += 1;
-            self.iterate(y);
-            let g = flat(&self.x, &self.free);
-            let f: Vec<f64> = g.iter().zip(&xk).map(|(a, b)| a - b).collect();
-            if let Some((fp, gp)) = &prev {
-                df.push(f.iter().zip(fp).map(|(a, b)| a - b).collect());
-                dg.push(g.iter().zip(gp).map(|(a, b)| a - b).collect());
-                if df.len() > M {
-                    df.remove(0);
-                    dg.remove(0);
+            let w = &mut self.work;
+            // Two-loop recursion: r = H⁻¹ ∇Φ; the step is −r.
+            let slot = |s: usize| (head + AA - 1 - s) % AA;
+            w.dir.copy_from_slice(&w.grad);
+            for s in 0..count {
+                let i = slot(s);
+                alpha[i] = rho[i] * dot(&w.s[i], &w.dir);
+                for (d, y) in w.dir.iter_mut().zip(&w.y_hist[i]) {
+                    *d -= alpha[i] * y;
                 }
             }
-            let mut next = g.clone();
-            if !df.is_empty() {
-                // γ = argmin |f − ΔF γ| by the normal equations (small, regularised).
-                let m = df.len();
-                let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
-                let mut b = nalgebra::DVector::<f64>::zeros(m);
-                for i in 0..m {
-                    for j in 0..m {
-                        a[(i, j)] = df[i].iter().zip(&df[j]).map(|(p, q)| p * q).sum();
-                    }
-                    b[i] = df[i].iter().zip(&f).map(|(p, q)| p * q).sum();
-                }
-                let tr = (0..m).map(|i| a[(i, i)]).sum::<f64>().max(1e-300);
-                for i in 0..m {
-                    a[(i, i)] += 1e-10 * tr;
-                }
-                if let Some(gam) = a.lu().solve(&b) {
-                    let mut acc = g.clone();
-                    for i in 0..m {
-                        for (v, d) in acc.iter_mut().zip(&dg[i]) {
-                            *v -= gam[i] * d;
-                        }
-                    }
-                    let mut xa = self.x.clone();
-                    for (fi, &k) in self.free.iter().enumerate() {
-                        xa[k] = [acc[3 * fi], acc[3 * fi + 1], acc[3 * fi + 2]];
-                    }
-                    if acc.iter().all(|v| v.is_finite())
-                        && self.objective(&xa, y) < self.objective(&self.x, y)
-                    {
-                        next = acc;
-                    } else {
-                        df.clear();
-                        dg.clear();
-                    }
+            factor.solve3(&mut w.dir, &mut w.mem);
+            for s in (0..count).rev() {
+                let i = slot(s);
+                let beta = rho[i] * dot(&w.y_hist[i], &w.dir);
+                for (d, sv) in w.dir.iter_mut().zip(&w.s[i]) {
+                    *d += (alpha[i] - beta) * sv;
                 }
             }
-            // Converged when the plain local–global step no longer moves any node (the
-            // fixed-point residual), not when the accelerated step happens to be small.
-            change = f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            for (fi, &k) in self.free.iter().enumerate() {
-                self.x[k] = [next[3 * fi], next[3 * fi + 1], next[3 * fi + 2]];
+            let mut slope = -dot(&w.grad, &w.dir);
+            let descends = slope < 0.0;
+            if !descends && count > 0 {
+                // Not a descent direction: restart from the projective-dynamics step.
+                count = 0;
+                w.dir.copy_from_slice(&w.grad);
+                factor.solve3(&mut w.dir, &mut w.mem);
+                slope = -dot(&w.grad, &w.dir);
             }
-            prev = Some((f, g));
-            xk = next;
+            let step_max = w.dir.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if !(slope.is_finite() && step_max.is_finite()) {
+                // A non-finite state: report it as not converged.
+                change = f64::INFINITY;
+                break;
+            }
+            if slope >= 0.0 {
+                // Even the projective-dynamics step does not descend: at the minimum to
+                // rounding.
+                change = 0.0;
+                break;
+            }
+            w.x_old.copy_from_slice(&w.cur);
+            w.grad_old.copy_from_slice(&w.grad);
+            let e_old = e;
+            let mut t = 1.0;
+            loop {
+                let w = &mut self.work;
+                for i in 0..3 * nf {
+                    w.cur[i] = w.x_old[i] - t * w.dir[i];
+                }
+                Self::scatter(&mut self.x, &self.free, &self.work.cur);
+                e = self.local(dynamic);
+                // Armijo, with the objective's rounding as the floor.
+                let floor = 8.0 * f64::EPSILON * e_old.abs();
+                if e <= e_old + 1e-4 * t * slope + floor || t * step_max < 1e-3 * tol.max(1e-15) {
+                    break;
+                }
+                t *= 0.5;
+                if t < 1e-6 {
+                    break;
+                }
+            }
+            let w = &mut self.work;
+            change = t * step_max;
+            // Curvature pair s = x₊ − x, y = ∇Φ₊ − ∇Φ.
+            let i = head;
+            let mut sy = 0.0;
+            for k in 0..3 * nf {
+                w.s[i][k] = w.cur[k] - w.x_old[k];
+                w.y_hist[i][k] = w.grad[k] - w.grad_old[k];
+                sy += w.s[i][k] * w.y_hist[i][k];
+            }
+            if sy > 0.0 && sy.is_finite() {
+                rho[i] = 1.0 / sy;
+                head = (head + 1) % AA;
+                count = (count + 1).min(AA);
+            }
             if change < tol {
                 break;
             }
         }
-        let _ = nf;
+        self.work.head = head;
+        self.work.count = count;
+        self.work.rho = rho;
         (it, change)
     }
 
@@ -754,10 +1067,9 @@ impl Cloth {
 
     /// Triangles as node indices.
     pub fn triangles(&self) -> Vec<[usize; 3]> {
-        self.terms
+        self.tris
             .iter()
-            .filter(|t| t.kind == TermKind::Warp)
-            .map(|t| t.nodes)
+            .map(|t| t.nodes.map(|k| k as usize))
             .collect()
     }
 
@@ -799,17 +1111,33 @@ impl Cloth {
             self.x[k] = p;
             self.v[k] = [0.0; 3];
         }
-        self.fixed = fixed;
-        self.map = vec![-1; self.x.len()];
-        self.free.clear();
-        for k in 0..self.x.len() {
+        let before = std::mem::replace(&mut self.fixed, fixed);
+        if let Err(e) = self.renumber() {
+            self.fixed = before;
+            self.renumber()?;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Move nodes that are already held (by the stand or by [`Cloth::set_constraints`]) to
+    /// new positions, without refactoring: the way a pinched region follows the fingers
+    /// from step to step. Nothing is moved when any entry is invalid.
+    pub fn move_held(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), String> {
+        for &(k, p) in held {
+            if k >= self.x.len() || p.iter().any(|v| !v.is_finite()) {
+                return Err(format!("held node {k} at {p:?} is invalid"));
+            }
             if !self.fixed[k] {
-                self.map[k] = self.free.len() as isize;
-                self.free.push(k);
+                return Err(format!(
+                    "node {k} is not held; hold it with set_constraints first"
+                ));
             }
         }
-        self.system = self.assemble(true)?;
-        self.statics = None;
+        for &(k, p) in held {
+            self.x[k] = p;
+            self.v[k] = [0.0; 3];
+        }
         Ok(())
     }
 
@@ -869,13 +1197,160 @@ impl Cloth {
         ])
     }
 
-    /// Bytes held by the model (positions, velocities, terms, bending matrix, factors).
+    /// Bytes held by the model (node arrays, terms, hinges, factors, solver workspace).
     pub fn memory_bytes(&self) -> usize {
         let f = std::mem::size_of::<f64>();
-        self.x.len() * 3 * f * 3
-            + self.terms.len() * std::mem::size_of::<Term>()
-            + self.q.len() * std::mem::size_of::<(usize, usize, f64)>()
+        let nodes = self.x.len();
+        nodes * (3 * f * 4 + f + 1 + std::mem::size_of::<isize>())
+            + self.free.len() * std::mem::size_of::<usize>()
+            + self.tris.len() * std::mem::size_of::<Tri>()
+            + self.hinges.len() * std::mem::size_of::<Hinge>()
+            + (self.laws[0].cells.len() + self.laws[1].cells.len()) * 4 * f
             + self.system.bytes()
             + self.statics.as_ref().map_or(0, |s| s.bytes())
+            + self.work.bytes()
+    }
+
+    /// Stored entries of the Cholesky factor of the dynamic system (its fill).
+    pub fn factor_nnz(&self) -> usize {
+        self.system.values.len()
+    }
+}
+
+/// Energy `½ |Σ c_k x_k|²` of one hinge.
+#[inline]
+fn hinge_energy(hg: &Hinge, shapes: &[[f64; 4]], x: &[[f64; 3]]) -> f64 {
+    let c = &shapes[hg.shape as usize];
+    let mut v = [0.0; 3];
+    for k in 0..4 {
+        let p = x[hg.nodes[k] as usize];
+        for d in 0..3 {
+            v[d] += c[k] * p[d];
+        }
+    }
+    0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Library, Material};
+
+    fn material() -> Material {
+        let lib = Library::embedded().expect("library");
+        Material::from_fabric(&lib.get("royal-target").expect("fabric"))
+    }
+
+    #[test]
+    fn tabulated_law_matches_the_formula_and_its_derivative() {
+        let m = material();
+        for t in [&m.tensile_warp, &m.tensile_weft] {
+            let law = Law::new(t);
+            let mut worst = (0.0f64, 0.0f64);
+            for i in 1..4000 {
+                let e = t.eps_m * 1.6 * (i as f64 / 4000.0).powi(3);
+                let (tension, work) = law.eval(e);
+                if e > 1e-4 * t.eps_m {
+                    worst.0 = worst.0.max((tension / t.loading(e) - 1.0).abs());
+                    worst.1 = worst.1.max((work / t.loading_work(e) - 1.0).abs());
+                }
+                // T is the derivative of W, as the line search needs.
+                let d = 1e-5 * e;
+                let fd = (law.eval(e + d).1 - law.eval(e - d).1) / (2.0 * d);
+                assert!(
+                    (fd - tension).abs() <= 1e-6 * tension.abs() + 1e-9,
+                    "dW/dε {fd} vs T {tension} at ε = {e}"
+                );
+            }
+            eprintln!("table vs formula above 1e-4 EMT: {worst:?}");
+            assert!(
+                worst.0 < 1e-5 && worst.1 < 1e-5,
+                "table vs formula: {worst:?}"
+            );
+            // Compression: the small linear part.
+            let (tc, wc) = law.eval(-1e-3);
+            assert!((tc - t.loading(-1e-3)).abs() < 1e-12 && wc > 0.0);
+        }
+    }
+
+    #[test]
+    fn gradient_is_the_derivative_of_the_objective() {
+        let m = material();
+        let mut c = Cloth::new(&m, 7, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        // A deformed state with stretch, shear, bending and compression in it.
+        for (k, p) in c.x.iter_mut().enumerate() {
+            let (u, v) = (p[0], p[1]);
+            p[0] += 0.002 * (7.0 * v).sin();
+            p[1] += 0.001 * (5.0 * u).cos() - 0.0005;
+            p[2] = -0.01 * (15.0 * u).sin() * (11.0 * v).cos() + 1e-4 * k as f64 % 3.0;
+        }
+        c.set_force(20, [0.01, -0.02, 0.03]).expect("force");
+        for dynamic in [false, true] {
+            c.work.y.iter_mut().zip(&c.x).for_each(|(y, p)| {
+                *y = [p[0] + 1e-3, p[1], p[2] - 2e-3];
+            });
+            c.local(dynamic);
+            let grad = c.work.grad.clone();
+            for (fi, &k) in c.free.clone().iter().enumerate().step_by(3) {
+                for d in 0..3 {
+                    // Small: some terms sit a few µstrain from the kink at zero strain.
+                    let h = 1e-10;
+                    let x0 = c.x[k][d];
+                    c.x[k][d] = x0 + h;
+                    let ep = c.local(dynamic);
+                    c.x[k][d] = x0 - h;
+                    let em = c.local(dynamic);
+                    c.x[k][d] = x0;
+                    let fd = (ep - em) / (2.0 * h);
+                    let g = grad[3 * fi + d];
+                    assert!(
+                        (fd - g).abs() <= 1e-5 * g.abs().max(1e-4),
+                        "node {k} dim {d} (dynamic {dynamic}): finite difference {fd} vs gradient {g}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn nested_dissection_orders_every_free_node_once() {
+        for n in [3usize, 8, 17, 64] {
+            let fixed: Vec<bool> = (0..n * n).map(|k| k % n == 0 || k % 7 == 3).collect();
+            let order = nested_dissection(n, &fixed);
+            let mut seen = vec![false; n * n];
+            for &k in &order {
+                assert!(!fixed[k] && !seen[k], "node {k} fixed or repeated");
+                seen[k] = true;
+            }
+            assert_eq!(order.len(), fixed.iter().filter(|f| !**f).count());
+        }
+    }
+
+    #[test]
+    fn nested_dissection_keeps_the_factor_small() {
+        // Against the natural (row-by-row) numbering, whose fill grows as N^1.5.
+        let m = material();
+        let c = Cloth::new(&m, 48, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        let nd = c.factor_nnz();
+        let mut natural = c.clone();
+        natural.free = (0..natural.x.len())
+            .filter(|&k| !natural.fixed[k])
+            .collect();
+        natural.map = vec![-1; natural.x.len()];
+        for (fi, &k) in natural.free.iter().enumerate() {
+            natural.map[k] = fi as isize;
+        }
+        let map = natural.map.clone();
+        for t in &mut natural.tris {
+            t.free = t.nodes.map(|k| {
+                let m = map[k as usize];
+                if m < 0 { FIXED } else { m as u32 }
+            });
+        }
+        let banded = natural.assemble(true).expect("factor").values.len();
+        assert!(
+            (nd as f64) < 0.8 * banded as f64,
+            "nested dissection {nd} entries vs natural order {banded}"
+        );
     }
 }

@@ -33,8 +33,9 @@ pub struct ClothArgs {
     /// Step, ms (25 Hz: 40 ms).
     #[arg(long = "step-ms", default_value_t = 40.0)]
     pub step_ms: f64,
-    /// Local–global iterations per step.
-    #[arg(long, default_value_t = 10)]
+    /// Solver iterations per step (L-BFGS on the projective-dynamics matrix; `--bench`
+    /// prints the accuracy each count buys).
+    #[arg(long, default_value_t = haptex_cloth::lsm::DEFAULT_ITERATIONS)]
     pub iterations: usize,
     /// As JSON.
     #[arg(long)]
@@ -189,6 +190,119 @@ fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     Ok(())
 }
 
+/// Peak resident memory of this process, MB (Linux: `VmHWM` of `/proc/self/status`).
+pub fn peak_rss_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// `haptex cloth --bench`: step time against node count, and the accuracy each iteration
+/// count buys (against a converged implicit-Euler trajectory).
+fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
+    let mut s = format!(
+        "# LSM step time against node count (one core, {} iterations per step)\n\n| grid | nodes | step median (ms) | p99 (ms) | µs per node | factor entries | model memory (MB) |\n|---|---|---|---|---|---|---|\n",
+        a.iterations
+    );
+    let mut rows = Vec::new();
+    for n in [16usize, 32, 64, 128] {
+        let (c, t, _) = simulate(m, n, a.side, clamp, h, 40.0 * h, a.iterations)?;
+        let st = median_p99(t);
+        let mem = c.memory_bytes() as f64 / 1e6;
+        let _ = writeln!(
+            s,
+            "| {n}² | {} | {:.3} | {:.3} | {:.2} | {} | {:.1} |",
+            c.nodes(),
+            st.median,
+            st.p99,
+            1e3 * st.median / c.nodes() as f64,
+            c.factor_nnz(),
+            mem
+        );
+        rows.push(serde_json::json!({"grid": n, "nodes": c.nodes(), "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": mem, "factor_nnz": c.factor_nnz()}));
+    }
+    let rss = peak_rss_mb();
+    if let Some(r) = rss {
+        let _ = writeln!(
+            s,
+            "\nPeak resident memory of this process after the 128² run: {r:.1} MB."
+        );
+    }
+    // Accuracy against iterations, at 64² over the first 2 s of settling. The one-step
+    // error starts every step from the converged trajectory (the solver's own error); the
+    // trajectory error lets the errors accumulate.
+    let n = 64;
+    let steps = (2.0 / h).round().max(1.0) as usize;
+    const CONVERGED: usize = 80;
+    let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    c.iterations = CONVERGED;
+    let mut states = Vec::with_capacity(steps + 1);
+    states.push(c.clone());
+    for _ in 0..steps {
+        c.step();
+        states.push(c.clone());
+    }
+    let dist = |x: &[[f64; 3]], r: &[[f64; 3]]| {
+        x.iter()
+            .zip(r)
+            .map(|(p, q)| {
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max)
+    };
+    let sag = states.iter().map(|c| c.max_sag()).fold(0.0, f64::max);
+    let motion = states
+        .windows(2)
+        .map(|w| dist(&w[1].x, &w[0].x))
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        s,
+        "\n# Accuracy per iteration count ({n}², {steps} steps of {} ms from rest)\n\nAgainst the trajectory solved to convergence ({CONVERGED} iterations per step): one-step error, the largest node distance after one step from a converged state (the largest motion of a node in one step is {:.1} µm); trajectory error, the largest node distance over all steps of a run at that iteration count; largest sag {:.3} mm.\n\n| iterations | step median (ms) | one-step error (µm) | of the step's motion | trajectory error (µm) | of the sag |\n|---|---|---|---|---|---|",
+        a.step_ms,
+        motion * 1e6,
+        sag * 1e3
+    );
+    let mut acc = Vec::new();
+    for k in [2usize, 3, 4, 6, 8, 10, 15] {
+        let mut locals = Vec::with_capacity(steps);
+        let mut ts = Vec::with_capacity(steps);
+        for w in states.windows(2) {
+            let mut c = w[0].clone();
+            c.iterations = k;
+            let t = Instant::now();
+            c.step();
+            ts.push(t.elapsed().as_secs_f64() * 1e3);
+            locals.push(dist(&c.x, &w[1].x));
+        }
+        let local = locals.iter().copied().fold(0.0, f64::max);
+        let mut c = states[0].clone();
+        c.iterations = k;
+        let mut traj = 0.0f64;
+        for r in &states[1..] {
+            c.step();
+            traj = traj.max(dist(&c.x, &r.x));
+        }
+        let st = median_p99(ts);
+        let _ = writeln!(
+            s,
+            "| {k} | {:.3} | {:.3} | {:.2} % | {:.2} | {:.3} % |",
+            st.median,
+            local * 1e6,
+            100.0 * local / motion,
+            traj * 1e6,
+            100.0 * traj / sag
+        );
+        acc.push(serde_json::json!({"iterations": k, "step_ms_median": st.median, "one_step_error_m": local, "trajectory_error_m": traj, "trajectory_relative": traj / sag}));
+    }
+    if a.json {
+        let j = serde_json::json!({"scaling": rows, "peak_rss_mb": rss, "accuracy_64": acc});
+        crate::emit(&format!("{}\n", serde_json::to_string_pretty(&j)?))
+    } else {
+        crate::emit(&s)
+    }
+}
+
 /// Run `haptex cloth`.
 pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     let fabric = resolve(&a.fabric)?;
@@ -235,28 +349,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         };
     }
     if a.bench {
-        let mut s = String::from(
-            "# LSM step time against node count (one core)\n\n| grid | nodes | step median (ms) | p99 (ms) | µs per node |\n|---|---|---|---|---|\n",
-        );
-        let mut rows = Vec::new();
-        for n in [16usize, 32, 64, 128] {
-            let (c, t, _) = simulate(&m, n, a.side, clamp, h, 20.0 * h, a.iterations)?;
-            let st = median_p99(t);
-            let _ = writeln!(
-                s,
-                "| {n}² | {} | {:.3} | {:.3} | {:.2} |",
-                c.nodes(),
-                st.median,
-                st.p99,
-                1e3 * st.median / c.nodes() as f64
-            );
-            rows.push(serde_json::json!({"grid": n, "nodes": c.nodes(), "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": c.memory_bytes() as f64 / 1e6}));
-        }
-        return if a.json {
-            crate::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
-        } else {
-            crate::emit(&s)
-        };
+        return bench(&m, a, clamp, h);
     }
     let (c, times, settled) = simulate(&m, a.grid, a.side, clamp, h, a.seconds, a.iterations)?;
     let mut st_cloth = Cloth::new(&m, a.grid, a.side, clamp, h).map_err(anyhow::Error::msg)?;
@@ -297,7 +390,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     );
     let _ = writeln!(
         s,
-        "Square of {} m, {}×{} nodes, {} ms steps for {} s; projective dynamics, {} local–global iterations per step (Anderson-accelerated).\n",
+        "Square of {} m, {}×{} nodes, {} ms steps for {} s; implicit Euler, {} L-BFGS iterations per step on the projective-dynamics matrix.\n",
         a.side, a.grid, a.grid, a.step_ms, a.seconds, a.iterations
     );
     let _ = writeln!(s, "| metric | value |\n|---|---|");
@@ -330,7 +423,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     let _ = writeln!(s, "| model memory | {:.1} MB |", metrics.memory_mb);
     let _ = writeln!(
         s,
-        "\nThe settling time reflects the solver as much as the physics: the local–global iterations converge linearly and the warm start carries them across steps."
+        "\nThe settling time is that of implicit Euler at this step (which damps the cloth's slow modes) with a fixed number of solver iterations per step; `--bench` prints how far that is from steps solved to convergence."
     );
     crate::emit(&s)
 }

@@ -217,14 +217,23 @@ struct Work {
     x_old: Vec<f64>,
     /// Search direction (negated).
     dir: Vec<f64>,
-    /// Curvature pairs (ring of `AA`).
-    s: Vec<Vec<f64>>,
-    y_hist: Vec<Vec<f64>>,
+    /// Curvature pairs (ring of `AA`), single precision.
+    s: Vec<Vec<f32>>,
+    y_hist: Vec<Vec<f32>>,
     /// Ring position, pairs in use, `1/sᵀy`, and whether the pairs are of a dynamic solve.
     head: usize,
     count: usize,
     rho: [f64; AA],
     lbfgs_dynamic: bool,
+    /// Rounding floor of the last objective evaluated.
+    floor: f64,
+    /// The objective at the end of the last solve, the positions it was evaluated at, and
+    /// whether that solve was dynamic; `start_ready` when `step` has carried the objective
+    /// and `grad` over to the new inertia target.
+    e_last: f64,
+    x_eval: Vec<[f64; 3]>,
+    eval_dynamic: bool,
+    start_ready: bool,
     /// Inertia target and the previous positions (full node arrays).
     y: Vec<[f64; 3]>,
     prev: Vec<[f64; 3]>,
@@ -241,12 +250,17 @@ impl Work {
             cur: v(),
             x_old: v(),
             dir: v(),
-            s: (0..AA).map(|_| v()).collect(),
-            y_hist: (0..AA).map(|_| v()).collect(),
+            s: (0..AA).map(|_| vec![0.0; 3 * nf]).collect(),
+            y_hist: (0..AA).map(|_| vec![0.0; 3 * nf]).collect(),
             head: 0,
             count: 0,
             rho: [0.0; AA],
             lbfgs_dynamic: false,
+            floor: 0.0,
+            e_last: 0.0,
+            x_eval: vec![[f64::NAN; 3]; nodes],
+            eval_dynamic: false,
+            start_ready: false,
             y: vec![[0.0; 3]; nodes],
             prev: vec![[0.0; 3]; nodes],
             mem: faer::dyn_stack::MemBuffer::new(req),
@@ -255,8 +269,9 @@ impl Work {
     }
     fn bytes(&self) -> usize {
         let f = std::mem::size_of::<f64>();
-        (5 + 2 * AA) * self.grad.len() * f
-            + 2 * self.y.len() * 3 * f
+        5 * self.grad.len() * f
+            + 2 * AA * self.grad.len() * std::mem::size_of::<f32>()
+            + 3 * self.y.len() * 3 * f
             + self.req.unaligned_bytes_required()
     }
 }
@@ -276,6 +291,11 @@ impl Clone for Work {
             count: self.count,
             rho: self.rho,
             lbfgs_dynamic: self.lbfgs_dynamic,
+            floor: self.floor,
+            e_last: self.e_last,
+            x_eval: self.x_eval.clone(),
+            eval_dynamic: self.eval_dynamic,
+            start_ready: self.start_ready,
             y: self.y.clone(),
             prev: self.prev.clone(),
             mem: faer::dyn_stack::MemBuffer::new(self.req),
@@ -316,6 +336,8 @@ struct Tri {
 #[derive(Clone, Copy, Debug)]
 struct Hinge {
     nodes: [u32; 4],
+    /// Free indices of the nodes ([`FIXED`] for a held node).
+    free: [u32; 4],
     shape: u32,
 }
 
@@ -493,6 +515,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
+#[inline]
+fn dot32(a: &[f32], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| *p as f64 * q).sum()
+}
+
 impl Cloth {
     /// A flat cloth of `n×n` nodes, side `side` m, step `h` s.
     pub fn new(mat: &Material, n: usize, side: f64, clamp: Clamp, h: f64) -> Result<Cloth, String> {
@@ -617,6 +644,7 @@ impl Cloth {
             let shape = intern(&mut hinge_shapes, kv.map(|c| c * scale * dx));
             hinges.push(Hinge {
                 nodes: [x0 as u32, x1 as u32, x2 as u32, x3 as u32],
+                free: [FIXED; 4],
                 shape,
             });
         }
@@ -693,11 +721,15 @@ impl Cloth {
             self.map[k] = fi as isize;
         }
         let map = &self.map;
+        let f = |k: u32| {
+            let m = map[k as usize];
+            if m < 0 { FIXED } else { m as u32 }
+        };
         for t in &mut self.tris {
-            t.free = t.nodes.map(|k| {
-                let m = map[k as usize];
-                if m < 0 { FIXED } else { m as u32 }
-            });
+            t.free = t.nodes.map(f);
+        }
+        for hg in &mut self.hinges {
+            hg.free = hg.nodes.map(f);
         }
         self.system = std::sync::Arc::new(self.assemble(true)?);
         self.statics = None;
@@ -761,6 +793,8 @@ impl Cloth {
         let w = &mut self.work;
         let grad = &mut w.grad;
         let mut e = 0.0;
+        // Magnitude of the signed (potential) part, for the rounding floor of `Φ`.
+        let mut potential = 0.0;
         let h2 = self.h * self.h;
         for (fi, &k) in self.free.iter().enumerate() {
             let p = x[k];
@@ -774,36 +808,50 @@ impl Cloth {
                 let f = self.f_ext[k];
                 let g = self.mass[k] * self.gravity;
                 grad[o..o + 3].copy_from_slice(&[-f[0], -f[1], g - f[2]]);
-                e += g * p[2] - (f[0] * p[0] + f[1] * p[1] + f[2] * p[2]);
+                let (pg, pf) = (g * p[2], f[0] * p[0] + f[1] * p[1] + f[2] * p[2]);
+                e += pg - pf;
+                potential += pg.abs() + pf.abs();
             }
         }
         for t in &self.tris {
             let sh = &self.shapes[t.shape as usize];
             let p = t.nodes.map(|k| x[k as usize]);
             let mut acc = [[0.0; 3]; 3];
-            for term in 0..4 {
-                let c = sh.coef[term];
-                let a = [
+            let lin = |c: &[f64; 3]| {
+                [
                     c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
                     c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
                     c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
-                ];
-                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-                let strain = len - 1.0;
-                let (tension, energy) = if term < 2 {
-                    self.laws[term].eval(strain)
-                } else {
-                    let k = sh.w[term] / sh.area;
-                    (k * strain, 0.5 * k * strain * strain)
-                };
-                e += sh.area * energy;
-                let s = sh.area * tension / len;
+                ]
+            };
+            let mut et = 0.0;
+            let mut add = |c: &[f64; 3], a: [f64; 3], s: f64| {
+                let sa = [s * a[0], s * a[1], s * a[2]];
                 for r in 0..3 {
                     for d in 0..3 {
-                        acc[r][d] += c[r] * s * a[d];
+                        acc[r][d] += c[r] * sa[d];
                     }
                 }
+            };
+            // Warp and weft: the tensile laws.
+            for (term, law) in self.laws.iter().enumerate() {
+                let c = &sh.coef[term];
+                let a = lin(c);
+                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
+                let (tension, energy) = law.eval(len - 1.0);
+                et += energy;
+                add(c, a, sh.area * tension / len);
             }
+            // Diagonals: linear springs of stiffness k_d = 2G.
+            let kd = sh.w[2] / sh.area;
+            for c in &sh.coef[2..4] {
+                let a = lin(c);
+                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
+                let strain = len - 1.0;
+                et += 0.5 * kd * strain * strain;
+                add(c, a, sh.area * kd * strain / len);
+            }
+            e += sh.area * et;
             for r in 0..3 {
                 let fi = t.free[r];
                 if fi != FIXED {
@@ -825,8 +873,8 @@ impl Cloth {
             }
             e += 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             for k in 0..4 {
-                let m = self.map[hg.nodes[k] as usize];
-                if m >= 0 {
+                let m = hg.free[k];
+                if m != FIXED {
                     let o = 3 * m as usize;
                     for d in 0..3 {
                         grad[o + d] += c[k] * v[d];
@@ -834,6 +882,10 @@ impl Cloth {
                 }
             }
         }
+        // Every other contribution is non-negative. Summing N of them in floating point
+        // leaves an error of about √N ε of their total.
+        let n_terms = (4 * self.tris.len() + self.hinges.len() + self.free.len()) as f64;
+        w.floor = 4.0 * n_terms.sqrt() * f64::EPSILON * (e.abs() + 2.0 * potential);
         e
     }
 
@@ -849,6 +901,11 @@ impl Cloth {
         let h = self.h;
         let w = &mut self.work;
         w.prev.copy_from_slice(&self.x);
+        // The last solve's objective and gradient stay valid if nothing moved since; only
+        // the inertia part changes with the new target: Φ += Σ m/(2h²)(|x−y₊|² − |x−y|²),
+        // ∇Φ += M (y − y₊)/h².
+        let carry = w.eval_dynamic && w.x_eval == self.x;
+        let mut de = 0.0;
         for k in 0..self.x.len() {
             let mut p = self.x[k];
             if !self.fixed[k] {
@@ -856,8 +913,21 @@ impl Cloth {
                     p[d] += h * self.v[k][d] + h * h * self.f_ext[k][d] / self.mass[k];
                 }
                 p[2] -= h * h * self.gravity;
+                if carry {
+                    let c = self.mass[k] / (h * h);
+                    let (x, y) = (self.x[k], w.y[k]);
+                    let o = 3 * self.map[k] as usize;
+                    for d in 0..3 {
+                        w.grad[o + d] += c * (y[d] - p[d]);
+                        de += 0.5 * c * ((x[d] - p[d]).powi(2) - (x[d] - y[d]).powi(2));
+                    }
+                }
             }
             w.y[k] = p;
+        }
+        if carry {
+            w.e_last += de;
+            w.start_ready = true;
         }
         self.solve(true, self.iterations, 0.0);
         for k in 0..self.x.len() {
@@ -940,7 +1010,14 @@ impl Cloth {
                 w.cur[3 * fi..3 * fi + 3].copy_from_slice(&self.x[k]);
             }
         }
-        let mut e = self.local(dynamic);
+        // The objective at the start: carried over from the end of the last step when the
+        // state is unchanged (`step` has moved it to the new inertia target).
+        let mut e = if dynamic && self.work.start_ready {
+            self.work.e_last
+        } else {
+            self.local(dynamic)
+        };
+        self.work.start_ready = false;
         // Curvature pairs carry over between time steps: differences of the objective's
         // gradient do not see the inertia target, and the elastic Hessian changes little in
         // one step. A static solve starts afresh (its H₀ has no inertia).
@@ -956,22 +1033,52 @@ impl Cloth {
         while it < max_iter {
             it += 1;
             let w = &mut self.work;
-            // Two-loop recursion: r = H⁻¹ ∇Φ; the step is −r.
+            // Two-loop recursion, r = H⁻¹ ∇Φ (the step is −r), each dot product fused into
+            // the previous update's pass.
             let slot = |s: usize| (head + AA - 1 - s) % AA;
             w.dir.copy_from_slice(&w.grad);
+            if count > 0 {
+                let i = slot(0);
+                alpha[i] = rho[i] * dot32(&w.s[i], &w.dir);
+            }
             for s in 0..count {
-                let i = slot(s);
-                alpha[i] = rho[i] * dot(&w.s[i], &w.dir);
-                for (d, y) in w.dir.iter_mut().zip(&w.y_hist[i]) {
-                    *d -= alpha[i] * y;
+                let (i, a) = (slot(s), alpha[slot(s)]);
+                let y = &w.y_hist[i];
+                if s + 1 < count {
+                    let nx = &w.s[slot(s + 1)];
+                    let mut acc = 0.0;
+                    for k in 0..3 * nf {
+                        w.dir[k] -= a * y[k] as f64;
+                        acc += nx[k] as f64 * w.dir[k];
+                    }
+                    alpha[slot(s + 1)] = rho[slot(s + 1)] * acc;
+                } else {
+                    for k in 0..3 * nf {
+                        w.dir[k] -= a * y[k] as f64;
+                    }
                 }
             }
             factor.solve3(&mut w.dir, &mut w.mem);
-            for s in (0..count).rev() {
-                let i = slot(s);
-                let beta = rho[i] * dot(&w.y_hist[i], &w.dir);
-                for (d, sv) in w.dir.iter_mut().zip(&w.s[i]) {
-                    *d += (alpha[i] - beta) * sv;
+            if count > 0 {
+                let oldest = slot(count - 1);
+                let mut beta = rho[oldest] * dot32(&w.y_hist[oldest], &w.dir);
+                for s in (0..count).rev() {
+                    let i = slot(s);
+                    let c = alpha[i] - beta;
+                    let sv = &w.s[i];
+                    if s > 0 {
+                        let ny = &w.y_hist[slot(s - 1)];
+                        let mut acc = 0.0;
+                        for k in 0..3 * nf {
+                            w.dir[k] += c * sv[k] as f64;
+                            acc += ny[k] as f64 * w.dir[k];
+                        }
+                        beta = rho[slot(s - 1)] * acc;
+                    } else {
+                        for k in 0..3 * nf {
+                            w.dir[k] += c * sv[k] as f64;
+                        }
+                    }
                 }
             }
             let mut slope = -dot(&w.grad, &w.dir);
@@ -995,11 +1102,13 @@ impl Cloth {
                 change = 0.0;
                 break;
             }
-            w.x_old.copy_from_slice(&w.cur);
-            w.grad_old.copy_from_slice(&w.grad);
+            std::mem::swap(&mut w.x_old, &mut w.cur);
+            std::mem::swap(&mut w.grad_old, &mut w.grad);
             let e_old = e;
+            let floor = w.floor;
             let mut t = 1.0;
-            loop {
+            let mut accepted = false;
+            for _ in 0..12 {
                 let w = &mut self.work;
                 for i in 0..3 * nf {
                     w.cur[i] = w.x_old[i] - t * w.dir[i];
@@ -1007,24 +1116,36 @@ impl Cloth {
                 Self::scatter(&mut self.x, &self.free, &self.work.cur);
                 e = self.local(dynamic);
                 // Armijo, with the objective's rounding as the floor.
-                let floor = 8.0 * f64::EPSILON * e_old.abs();
-                if e <= e_old + 1e-4 * t * slope + floor || t * step_max < 1e-3 * tol.max(1e-15) {
+                if e <= e_old + 1e-4 * t * slope + floor {
+                    accepted = true;
                     break;
                 }
                 t *= 0.5;
-                if t < 1e-6 {
-                    break;
-                }
             }
             let w = &mut self.work;
+            if !accepted {
+                // Back to the last iterate; retry from H₀ alone, or stop if that was H₀.
+                std::mem::swap(&mut w.x_old, &mut w.cur);
+                std::mem::swap(&mut w.grad_old, &mut w.grad);
+                Self::scatter(&mut self.x, &self.free, &self.work.cur);
+                e = e_old;
+                if count > 0 {
+                    count = 0;
+                    continue;
+                }
+                change = step_max;
+                break;
+            }
             change = t * step_max;
-            // Curvature pair s = x₊ − x, y = ∇Φ₊ − ∇Φ.
+            // Curvature pair s = x₊ − x = −t r, y = ∇Φ₊ − ∇Φ (kept in single precision:
+            // they only shape the Hessian estimate).
             let i = head;
             let mut sy = 0.0;
             for k in 0..3 * nf {
-                w.s[i][k] = w.cur[k] - w.x_old[k];
-                w.y_hist[i][k] = w.grad[k] - w.grad_old[k];
-                sy += w.s[i][k] * w.y_hist[i][k];
+                let (sk, yk) = ((-t * w.dir[k]) as f32, (w.grad[k] - w.grad_old[k]) as f32);
+                w.s[i][k] = sk;
+                w.y_hist[i][k] = yk;
+                sy += sk as f64 * yk as f64;
             }
             if sy > 0.0 && sy.is_finite() {
                 rho[i] = 1.0 / sy;
@@ -1035,9 +1156,13 @@ impl Cloth {
                 break;
             }
         }
-        self.work.head = head;
-        self.work.count = count;
-        self.work.rho = rho;
+        let w = &mut self.work;
+        w.head = head;
+        w.count = count;
+        w.rho = rho;
+        w.e_last = e;
+        w.eval_dynamic = dynamic;
+        w.x_eval.copy_from_slice(&self.x);
         (it, change)
     }
 
@@ -1310,6 +1435,50 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn carried_objective_equals_a_fresh_evaluation() {
+        // `step` carries the last objective and gradient over to the new inertia target
+        // instead of evaluating them again; the result must be the same step.
+        let m = material();
+        let mut c = Cloth::new(&m, 12, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        for _ in 0..3 {
+            c.step();
+        }
+        let mut fresh = c.clone();
+        fresh
+            .work
+            .x_eval
+            .iter_mut()
+            .for_each(|p| *p = [f64::NAN; 3]);
+        c.step();
+        fresh.step();
+        let worst =
+            c.x.iter()
+                .zip(&fresh.x)
+                .flat_map(|(p, q)| (0..3).map(move |d| (p[d] - q[d]).abs()))
+                .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "carried vs fresh start: {worst} m");
+        // Moving a held node invalidates the carried objective.
+        let k = c.node(0, 5).expect("node");
+        let p = c.x[k];
+        c.move_held(&[(k, [p[0], p[1], p[2] + 1e-3])])
+            .expect("held");
+        let mut fresh = c.clone();
+        fresh
+            .work
+            .x_eval
+            .iter_mut()
+            .for_each(|p| *p = [f64::NAN; 3]);
+        c.step();
+        fresh.step();
+        let worst =
+            c.x.iter()
+                .zip(&fresh.x)
+                .flat_map(|(p, q)| (0..3).map(move |d| (p[d] - q[d]).abs()))
+                .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "after moving a held node: {worst} m");
     }
 
     #[test]

@@ -93,17 +93,20 @@ impl std::fmt::Debug for Factor {
 }
 
 impl Factor {
-    /// Factor the symmetric matrix given by its upper-triangle triplets (duplicates add;
-    /// faer reads the upper side as-is when no ordering is asked of it).
+    /// Factor the symmetric matrix given by its upper triangle in compressed columns (rows
+    /// sorted within each column; faer reads the upper side as-is when no ordering is
+    /// asked of it).
     fn new(
         n: usize,
-        entries: &[faer::sparse::Triplet<usize, usize, f64>],
+        col_ptr: Vec<usize>,
+        row_idx: Vec<usize>,
+        values: Vec<f64>,
     ) -> Result<Factor, String> {
         use faer::sparse::linalg::cholesky::{
             CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
         };
-        let m = faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(n, n, entries)
-            .map_err(|e| format!("the system matrix could not be built: {e:?}"))?;
+        let pattern = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let m = faer::sparse::SparseColMat::new(pattern, values);
         let symbolic = factorize_symbolic_cholesky(
             m.symbolic(),
             faer::Side::Upper,
@@ -702,7 +705,7 @@ impl Cloth {
             damping: 0.0,
             map: Vec::new(),
             free: Vec::new(),
-            system: std::sync::Arc::new(Factor::new(0, &[])?),
+            system: std::sync::Arc::new(Factor::new(0, vec![0], Vec::new(), Vec::new())?),
             statics: None,
             work: Work::new(0, 0, faer::dyn_stack::StackReq::EMPTY),
             iterations: DEFAULT_ITERATIONS,
@@ -737,19 +740,60 @@ impl Cloth {
         Ok(())
     }
 
-    fn free_of(&self, node: u32) -> u32 {
-        let m = self.map[node as usize];
-        if m < 0 { FIXED } else { m as u32 }
-    }
-
+    /// Assemble `H₀` (without the inertia term for a static solve) directly in compressed
+    /// columns, upper triangle, and factor it. The pattern comes from the triangles and
+    /// hinges, so no triplet list of all contributions is ever held.
     fn assemble(&self, inertia: bool) -> Result<Factor, String> {
-        use faer::sparse::Triplet;
         let nf = self.free.len();
-        let mut m: Vec<Triplet<usize, usize, f64>> =
-            Vec::with_capacity(nf + 24 * self.tris.len() + 10 * self.hinges.len());
+        // Each contribution is visited twice: once for the pattern, once for the values.
+        let visit = |f: &mut dyn FnMut(u32, u32, f64)| {
+            for t in &self.tris {
+                let sh = &self.shapes[t.shape as usize];
+                for term in 0..4 {
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            f(
+                                t.free[r],
+                                t.free[c],
+                                sh.w[term] * sh.coef[term][r] * sh.coef[term][c],
+                            );
+                        }
+                    }
+                }
+            }
+            for hg in &self.hinges {
+                let c = &self.hinge_shapes[hg.shape as usize];
+                for r in 0..4 {
+                    for s in 0..4 {
+                        f(hg.free[r], hg.free[s], c[r] * c[s]);
+                    }
+                }
+            }
+        };
+        let mut cols: Vec<Vec<u32>> = (0..nf as u32).map(|j| vec![j]).collect();
+        visit(&mut |a, b, _| {
+            if a != FIXED && b != FIXED && a < b {
+                cols[b as usize].push(a);
+            }
+        });
+        let mut col_ptr = Vec::with_capacity(nf + 1);
+        col_ptr.push(0usize);
+        let mut row_idx = Vec::new();
+        for c in &mut cols {
+            c.sort_unstable();
+            c.dedup();
+            row_idx.extend(c.iter().map(|&r| r as usize));
+            col_ptr.push(row_idx.len());
+            *c = Vec::new();
+        }
+        drop(cols);
+        let mut values = vec![0.0; row_idx.len()];
         let mut add = |a: u32, b: u32, v: f64| {
             if a != FIXED && b != FIXED && a <= b {
-                m.push(Triplet::new(a as usize, b as usize, v));
+                let (lo, hi) = (col_ptr[b as usize], col_ptr[b as usize + 1]);
+                if let Ok(p) = row_idx[lo..hi].binary_search(&(a as usize)) {
+                    values[lo + p] += v;
+                }
             }
         };
         if inertia {
@@ -757,30 +801,8 @@ impl Cloth {
                 add(fi as u32, fi as u32, self.mass[k] / (self.h * self.h));
             }
         }
-        for t in &self.tris {
-            let sh = &self.shapes[t.shape as usize];
-            for term in 0..4 {
-                for r in 0..3 {
-                    for c in 0..3 {
-                        add(
-                            t.free[r],
-                            t.free[c],
-                            sh.w[term] * sh.coef[term][r] * sh.coef[term][c],
-                        );
-                    }
-                }
-            }
-        }
-        for hg in &self.hinges {
-            let c = &self.hinge_shapes[hg.shape as usize];
-            let f = hg.nodes.map(|k| self.free_of(k));
-            for r in 0..4 {
-                for s in 0..4 {
-                    add(f[r], f[s], c[r] * c[s]);
-                }
-            }
-        }
-        Factor::new(nf, &m)
+        visit(&mut add);
+        Factor::new(nf, col_ptr, row_idx, values)
     }
 
     /// The objective `Φ(x)` at the current positions and its gradient over the free nodes
@@ -1510,11 +1532,15 @@ mod tests {
             natural.map[k] = fi as isize;
         }
         let map = natural.map.clone();
+        let f = |k: u32| {
+            let m = map[k as usize];
+            if m < 0 { FIXED } else { m as u32 }
+        };
         for t in &mut natural.tris {
-            t.free = t.nodes.map(|k| {
-                let m = map[k as usize];
-                if m < 0 { FIXED } else { m as u32 }
-            });
+            t.free = t.nodes.map(f);
+        }
+        for hg in &mut natural.hinges {
+            hg.free = hg.nodes.map(f);
         }
         let banded = natural.assemble(true).expect("factor").values.len();
         assert!(

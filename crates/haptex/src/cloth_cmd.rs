@@ -71,6 +71,9 @@ struct Metrics {
     static_max_sag_m: Option<f64>,
     settled_vs_static_rel: Option<f64>,
     memory_mb: f64,
+    /// Resident memory of the whole process after the run, and its peak (Linux), MB.
+    rss_mb: Option<f64>,
+    peak_rss_mb: Option<f64>,
 }
 
 fn clamp_of(s: &str) -> Result<Clamp> {
@@ -190,12 +193,22 @@ fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     Ok(())
 }
 
-/// Peak resident memory of this process, MB (Linux: `VmHWM` of `/proc/self/status`).
-pub fn peak_rss_mb() -> Option<f64> {
+/// A memory figure of this process from `/proc/self/status` (Linux), MB.
+fn proc_status_mb(key: &str) -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = s.lines().find(|l| l.starts_with(key))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// Peak resident memory of this process, MB (`VmHWM`).
+pub fn peak_rss_mb() -> Option<f64> {
+    proc_status_mb("VmHWM:")
+}
+
+/// Resident memory of this process now, MB (`VmRSS`).
+pub fn rss_mb() -> Option<f64> {
+    proc_status_mb("VmRSS:")
 }
 
 /// `haptex cloth --bench`: step time against node count, and the accuracy each iteration
@@ -352,8 +365,10 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         return bench(&m, a, clamp, h);
     }
     let (c, times, settled) = simulate(&m, a.grid, a.side, clamp, h, a.seconds, a.iterations)?;
-    let mut st_cloth = Cloth::new(&m, a.grid, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    // The static equilibrium of the same model, solved separately (up to 64²: a tight
+    // static solve at 128² takes minutes).
     let stat = if a.grid <= 64 {
+        let mut st_cloth = Cloth::new(&m, a.grid, a.side, clamp, h).map_err(anyhow::Error::msg)?;
         st_cloth
             .solve_static(1e-10, 100_000)
             .ok()
@@ -374,6 +389,8 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         static_max_sag_m: stat,
         settled_vs_static_rel: stat.map(|s| (c.max_sag() - s) / s),
         memory_mb: c.memory_bytes() as f64 / 1e6,
+        rss_mb: rss_mb(),
+        peak_rss_mb: peak_rss_mb(),
     };
     let json = serde_json::to_string_pretty(&metrics)?;
     if let Some(dir) = &a.out {
@@ -421,6 +438,12 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         metrics.energy_j
     );
     let _ = writeln!(s, "| model memory | {:.1} MB |", metrics.memory_mb);
+    if let (Some(r), Some(p)) = (metrics.rss_mb, metrics.peak_rss_mb) {
+        let _ = writeln!(
+            s,
+            "| resident memory of the process after the run / peak | {r:.1} / {p:.1} MB |"
+        );
+    }
     let _ = writeln!(
         s,
         "\nThe settling time is that of implicit Euler at this step (which damps the cloth's slow modes) with a fixed number of solver iterations per step; `--bench` prints how far that is from steps solved to convergence."

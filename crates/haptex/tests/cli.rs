@@ -469,3 +469,20 @@ fn cloth_json_has_the_documented_keys() {
         !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("silk-of-dreams")
     );
 }
+
+#[test]
+fn cloth_128_fits_in_50_mb() {
+    // The memory budget, measured as the whole process's peak resident memory
+    // (Linux; elsewhere the key is null and the test only checks the run).
+    let out = haptex(&["cloth", "--json", "--grid", "128", "--seconds", "0.08"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(v["nodes"], 128 * 128);
+    if let Some(peak) = v["peak_rss_mb"].as_f64() {
+        assert!(peak < 50.0, "peak resident memory {peak} MB at 128²");
+    }
+}

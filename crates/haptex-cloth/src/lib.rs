@@ -9,13 +9,15 @@
 //! - [`kes`]: virtual KES-F tests that read the parameters back from the simulated curves,
 //!   and the Peirce cantilever.
 //!
-//! - [`lsm`]: the large-scale cloth model — the whole cloth on its stand at 25 Hz by
-//!   projective dynamics with implicit Euler.
+//! - [`lsm`]: the large-scale cloth model — the whole cloth on its stand at 25 Hz,
+//!   implicit Euler solved by L-BFGS on the constant projective-dynamics matrix.
+//! - [`meshkes`]: virtual KES-F tests (tensile, Peirce cantilever) on the LSM's mesh.
 
 pub mod fabric;
 pub mod kes;
 pub mod lsm;
 pub mod material;
+pub mod meshkes;
 pub mod units;
 
 pub use fabric::{Fabric, FabricError, Library};

@@ -636,10 +636,13 @@ impl Cloth {
             let e2 = sub(p2(x3), p2(x0));
             let e3 = sub(p2(x2), p2(x1));
             let e4 = sub(p2(x3), p2(x1));
+            // Cotangents of the interior angles at x0 (between e0 and e1, e2) and at x1
+            // (between −e0 and e3, e4); with these K·x vanishes for any flat configuration.
+            let m0 = [-e0[0], -e0[1]];
             let c01 = cot(e0, e1);
             let c02 = cot(e0, e2);
-            let c03 = cot(e0, e3);
-            let c04 = cot(e0, e4);
+            let c03 = cot(m0, e3);
+            let c04 = cot(m0, e4);
             let kv = [c03 + c04, c01 + c02, -c01 - c03, -c02 - c04];
             let area = |a: [f64; 2], b: [f64; 2]| 0.5 * (a[0] * b[1] - a[1] * b[0]).abs();
             let a_sum = area(e0, e1) + area(e0, e2);
@@ -817,6 +820,9 @@ impl Cloth {
         let mut e = 0.0;
         // Magnitude of the signed (potential) part, for the rounding floor of `Φ`.
         let mut potential = 0.0;
+        // Σ area·|T|: a term's strain |a| − 1 carries an absolute rounding error of about
+        // ε, so its energy one of about area·|T|·ε.
+        let mut tension_area = 0.0;
         let h2 = self.h * self.h;
         for (fi, &k) in self.free.iter().enumerate() {
             let p = x[k];
@@ -847,6 +853,7 @@ impl Cloth {
                 ]
             };
             let mut et = 0.0;
+            let mut tsum = 0.0;
             let mut add = |c: &[f64; 3], a: [f64; 3], s: f64| {
                 let sa = [s * a[0], s * a[1], s * a[2]];
                 for r in 0..3 {
@@ -862,6 +869,7 @@ impl Cloth {
                 let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
                 let (tension, energy) = law.eval(len - 1.0);
                 et += energy;
+                tsum += tension.abs();
                 add(c, a, sh.area * tension / len);
             }
             // Diagonals: linear springs of stiffness k_d = 2G.
@@ -871,9 +879,11 @@ impl Cloth {
                 let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
                 let strain = len - 1.0;
                 et += 0.5 * kd * strain * strain;
+                tsum += (kd * strain).abs();
                 add(c, a, sh.area * kd * strain / len);
             }
             e += sh.area * et;
+            tension_area += sh.area * tsum;
             for r in 0..3 {
                 let fi = t.free[r];
                 if fi != FIXED {
@@ -907,7 +917,8 @@ impl Cloth {
         // Every other contribution is non-negative. Summing N of them in floating point
         // leaves an error of about √N ε of their total.
         let n_terms = (4 * self.tris.len() + self.hinges.len() + self.free.len()) as f64;
-        w.floor = 4.0 * n_terms.sqrt() * f64::EPSILON * (e.abs() + 2.0 * potential);
+        w.floor = 4.0 * n_terms.sqrt() * f64::EPSILON * (e.abs() + 2.0 * potential)
+            + 4.0 * f64::EPSILON * tension_area;
         e
     }
 
@@ -1237,6 +1248,15 @@ impl Cloth {
         Ok(())
     }
 
+    /// Set gravity, m/s² (default 9.80665; 0 for in-plane tests).
+    pub fn set_gravity(&mut self, g: f64) -> Result<(), String> {
+        if !(g.is_finite() && g.abs() <= 1000.0) {
+            return Err(format!("gravity {g} m/s² is invalid: finite, at most 1000"));
+        }
+        self.gravity = g;
+        Ok(())
+    }
+
     /// Clear every external force.
     pub fn clear_forces(&mut self) {
         self.f_ext.iter_mut().for_each(|f| *f = [0.0; 3]);
@@ -1501,6 +1521,32 @@ mod tests {
                 .flat_map(|(p, q)| (0..3).map(move |d| (p[d] - q[d]).abs()))
                 .fold(0.0, f64::max);
         assert!(worst < 1e-12, "after moving a held node: {worst} m");
+    }
+
+    #[test]
+    fn bending_vanishes_when_flat_and_under_rigid_motion() {
+        let m = material();
+        let mut c = Cloth::new(&m, 9, 0.1, Clamp::OneEdge, 0.04).expect("cloth");
+        let flat: f64 = c
+            .hinges
+            .iter()
+            .map(|hg| hinge_energy(hg, &c.hinge_shapes, &c.x))
+            .sum();
+        // A flat in-plane stretch and a rigid rotation about the clamp line.
+        let th = 0.7f64;
+        for p in c.x.iter_mut() {
+            let (x, y) = (1.01 * p[0], 0.98 * p[1]);
+            *p = [x * th.cos(), y, x * th.sin()];
+        }
+        let moved: f64 = c
+            .hinges
+            .iter()
+            .map(|hg| hinge_energy(hg, &c.hinge_shapes, &c.x))
+            .sum();
+        assert!(
+            flat < 1e-20 && moved < 1e-20,
+            "flat {flat:e} J, rotated {moved:e} J"
+        );
     }
 
     #[test]

@@ -158,3 +158,38 @@ fn csv_import_round_trips_and_rejects_gaps() {
         "{e}"
     );
 }
+
+#[test]
+fn mesh_kes_tests_recover_the_input() {
+    // The LSM's mesh against the KES-F values: tensile within 5 %; the Peirce bending
+    // length on the mesh approaches (B̄/W)^(1/3) under refinement (the material-level
+    // test above holds it within 10 %).
+    let lib = Library::embedded().expect("lib");
+    for name in ["royal-target", "kumari2016-denim-a"] {
+        let f = lib.get(name).expect("fabric");
+        let (params, _) = haptex_cloth::meshkes::run(&f, 9).expect("mesh tests");
+        for (k, r) in &params {
+            if k.contains("bending_length") {
+                continue;
+            }
+            assert!(
+                r.rel_err.abs() < 0.05,
+                "{name} {k}: measured {} recovered {} ({:+.2} %)",
+                r.measured,
+                r.recovered,
+                100.0 * r.rel_err
+            );
+        }
+    }
+    let f = lib.get("royal-target").expect("fabric");
+    let m = haptex_cloth::Material::from_fabric(&f);
+    let c_kes = (0.5 * (f.warp("B") + f.weft("B")) / (f.value("W") * 1e-3)).cbrt() / 100.0;
+    let err = |n: usize| {
+        (haptex_cloth::meshkes::bending_length(&m, n).expect("cantilever") / c_kes - 1.0).abs()
+    };
+    let (coarse, fine) = (err(7), err(13));
+    assert!(
+        fine < coarse && fine < 0.2,
+        "mesh bending length error {coarse} at 7², {fine} at 13²"
+    );
+}

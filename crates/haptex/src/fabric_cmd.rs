@@ -36,6 +36,13 @@ pub enum FabricCmd {
         /// Write the simulated test curves as SVG into this directory.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Also run the tensile and Peirce tests on the large-scale model's mesh (`mesh.*`
+        /// rows; slower).
+        #[arg(long)]
+        mesh: bool,
+        /// Nodes per side of the mesh tests.
+        #[arg(long, default_value_t = haptex_cloth::meshkes::GRID)]
+        mesh_grid: usize,
     },
     /// Import a plain CSV of KES-F values (layout in fabrics/FORMAT.md) as fabric files.
     Import {
@@ -212,9 +219,24 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
             );
             crate::emit(&s)
         }
-        FabricCmd::Test { name, json, out } => {
+        FabricCmd::Test {
+            name,
+            json,
+            out,
+            mesh,
+            mesh_grid,
+        } => {
             let f = resolve(name)?;
-            let r = kes::run(&f);
+            let mut r = kes::run(&f);
+            if *mesh {
+                if !(5..=65).contains(mesh_grid) {
+                    bail!("--mesh-grid {mesh_grid} is invalid: between 5 and 65");
+                }
+                let (params, curves) = haptex_cloth::meshkes::run(&f, *mesh_grid)
+                    .map_err(|e| anyhow::anyhow!("mesh tests of {}: {e}", f.name))?;
+                r.params.extend(params);
+                r.curves.extend(curves);
+            }
             if let Some(dir) = out {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("creating {}", dir.display()))?;
@@ -257,7 +279,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 .fold(0.0, f64::max);
             let _ = writeln!(
                 s,
-                "\nWorst error {:.2} %. Tensile to 500 gf/cm and back, shear ±8°, pure bending ±2.5 1/cm, compression 0.5–50 gf/cm², on the material laws; the bending length is half the overhang of an elastic strip (elastica) whose tip line droops 41.5°, against (B/W)^(1/3).",
+                "\nWorst error {:.2} %. Tensile to 500 gf/cm and back, shear ±8°, pure bending ±2.5 1/cm, compression 0.5–50 gf/cm², on the material laws; the bending length is half the overhang of an elastic strip (elastica) whose tip line droops 41.5°, against (B/W)^(1/3). `mesh.*` rows (with --mesh): tensile on a 5 cm sample and the Peirce cantilever on the large-scale model's mesh, against the mean of warp and weft B (the LSM's bending is isotropic).",
                 100.0 * worst
             );
             crate::emit(&s)

@@ -21,12 +21,18 @@ use crate::units::*;
 /// Nodes per side of the test meshes.
 pub const GRID: usize = 11;
 
+/// Recovered parameters with their keys, and the curves, of the mesh tests.
+pub type MeshReport = (Vec<(String, Recovered)>, Vec<Curve>);
+
+/// Recovered `[EMT %, LT, WT gf·cm/cm²]` and the loading curve (strain %, tension gf/cm).
+pub type TensileResult = ([f64; 3], Vec<(f64, f64)>);
+
 /// Tension steps of the tensile test.
 const STEPS: usize = 25;
 
 /// The tensile test on the mesh along warp (`warp = true`) or weft: `[EMT %, LT, WT
 /// gf·cm/cm²]` and the loading curve (strain %, tension gf/cm).
-pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<([f64; 3], Vec<(f64, f64)>), String> {
+pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, String> {
     let mut mat = m.clone();
     if !warp {
         // The test pulls along the mesh's x axis: give x the weft law.
@@ -108,7 +114,7 @@ pub fn bending_length(m: &Material, n: usize) -> Result<f64, String> {
 
 /// Every mesh test of a fabric: parameters keyed like [`crate::kes::KesReport`] with a
 /// `mesh.` prefix, and the tensile curves.
-pub fn run(f: &crate::Fabric, n: usize) -> Result<(Vec<(String, Recovered)>, Vec<Curve>), String> {
+pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
     let m = Material::from_fabric(f);
     let mut params = Vec::new();
     let mut curves = Vec::new();

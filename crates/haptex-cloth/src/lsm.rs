@@ -513,9 +513,14 @@ fn cot(a: [f64; 2], b: [f64; 2]) -> f64 {
     dot / cross
 }
 
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| p * q).sum()
+/// The directional derivative `−∇Φ·r` and the largest entry of `r`, in one pass.
+fn slope_and_max(grad: &[f64], dir: &[f64]) -> (f64, f64) {
+    let (mut gd, mut mx) = (0.0f64, 0.0f64);
+    for (g, d) in grad.iter().zip(dir) {
+        gd += g * d;
+        mx = mx.max(d.abs());
+    }
+    (-gd, mx)
 }
 
 #[inline]
@@ -1061,6 +1066,7 @@ impl Cloth {
         let (mut head, mut count) = (self.work.head, self.work.count);
         let mut rho = self.work.rho;
         let mut alpha = [0.0f64; AA];
+        let mut slope_max: Option<(f64, f64)> = None;
         let mut change = f64::INFINITY;
         let mut it = 0;
         while it < max_iter {
@@ -1069,25 +1075,30 @@ impl Cloth {
             // Two-loop recursion, r = H⁻¹ ∇Φ (the step is −r), each dot product fused into
             // the previous update's pass.
             let slot = |s: usize| (head + AA - 1 - s) % AA;
-            w.dir.copy_from_slice(&w.grad);
             if count > 0 {
                 let i = slot(0);
-                alpha[i] = rho[i] * dot32(&w.s[i], &w.dir);
+                alpha[i] = rho[i] * dot32(&w.s[i], &w.grad);
+            } else {
+                w.dir.copy_from_slice(&w.grad);
             }
             for s in 0..count {
                 let (i, a) = (slot(s), alpha[slot(s)]);
                 let y = &w.y_hist[i];
+                // The first update reads the gradient itself (no copy pass).
                 if s + 1 < count {
                     let nx = &w.s[slot(s + 1)];
                     let mut acc = 0.0;
                     for k in 0..3 * nf {
-                        w.dir[k] -= a * y[k] as f64;
-                        acc += nx[k] as f64 * w.dir[k];
+                        let base = if s == 0 { w.grad[k] } else { w.dir[k] };
+                        let d = base - a * y[k] as f64;
+                        w.dir[k] = d;
+                        acc += nx[k] as f64 * d;
                     }
                     alpha[slot(s + 1)] = rho[slot(s + 1)] * acc;
                 } else {
                     for k in 0..3 * nf {
-                        w.dir[k] -= a * y[k] as f64;
+                        let base = if s == 0 { w.grad[k] } else { w.dir[k] };
+                        w.dir[k] = base - a * y[k] as f64;
                     }
                 }
             }
@@ -1108,22 +1119,29 @@ impl Cloth {
                         }
                         beta = rho[slot(s - 1)] * acc;
                     } else {
+                        // The last update also forms the slope and the largest move.
+                        let (mut gd, mut mx) = (0.0f64, 0.0f64);
                         for k in 0..3 * nf {
-                            w.dir[k] += c * sv[k] as f64;
+                            let d = w.dir[k] + c * sv[k] as f64;
+                            w.dir[k] = d;
+                            gd += w.grad[k] * d;
+                            mx = mx.max(d.abs());
                         }
+                        slope_max = Some((-gd, mx));
                     }
                 }
             }
-            let mut slope = -dot(&w.grad, &w.dir);
-            let descends = slope < 0.0;
-            if !descends && count > 0 {
+            let (mut slope, mut step_max) = match slope_max.take() {
+                Some(v) => v,
+                None => slope_and_max(&w.grad, &w.dir),
+            };
+            if slope >= 0.0 && count > 0 {
                 // Not a descent direction: restart from the projective-dynamics step.
                 count = 0;
                 w.dir.copy_from_slice(&w.grad);
                 factor.solve3(&mut w.dir, &mut w.mem);
-                slope = -dot(&w.grad, &w.dir);
+                (slope, step_max) = slope_and_max(&w.grad, &w.dir);
             }
-            let step_max = w.dir.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if !(slope.is_finite() && step_max.is_finite()) {
                 // A non-finite state: report it as not converged.
                 change = f64::INFINITY;
@@ -1143,10 +1161,14 @@ impl Cloth {
             let mut accepted = false;
             for _ in 0..12 {
                 let w = &mut self.work;
-                for i in 0..3 * nf {
-                    w.cur[i] = w.x_old[i] - t * w.dir[i];
+                for (fi, &k) in self.free.iter().enumerate() {
+                    for d in 0..3 {
+                        let i = 3 * fi + d;
+                        let v = w.x_old[i] - t * w.dir[i];
+                        w.cur[i] = v;
+                        self.x[k][d] = v;
+                    }
                 }
-                Self::scatter(&mut self.x, &self.free, &self.work.cur);
                 e = self.local(dynamic);
                 // Armijo, with the objective's rounding as the floor.
                 if e <= e_old + 1e-4 * t * slope + floor {

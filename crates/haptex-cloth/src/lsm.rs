@@ -453,6 +453,96 @@ impl Law {
     }
 }
 
+/// The unloading branch of a tensile direction, normalised: from the largest strain
+/// reached `ε_r` (tension `T_r`), `T_U = T_r xᵐ` with `x = ε/ε_r`, whose work below `ε_r` is
+/// `T_r ε_r x^{m+1}/(m+1)`. `m = (n+1)/RT − 1` makes the recovered work RT of the loading
+/// work for the power part of the law; [`crate::material::Tensile::tension`] also counts
+/// the 2 % linear share in `m`, which moves it by about 1 %. Tabulated like [`Law`], in
+/// `x^{1/4}` (one table per direction, shared by every term).
+#[derive(Clone, Debug)]
+struct Unload {
+    m: f64,
+    inv_du: f64,
+    cells: Vec<[f64; 4]>,
+}
+
+impl Unload {
+    fn new(t: &crate::material::Tensile) -> Unload {
+        let m = ((t.n + 1.0) / t.rt.max(1e-3) - 1.0).max(0.0);
+        let du = 1.0 / LAW_CELLS as f64;
+        let knot = |u: f64| {
+            (
+                u.powf(4.0 * m + 4.0) / (m + 1.0),
+                4.0 * u.powf(4.0 * m + 3.0) * du,
+            )
+        };
+        let cells = (0..LAW_CELLS)
+            .map(|c| {
+                let (w0, s0) = knot(c as f64 * du);
+                let (w1, s1) = knot((c + 1) as f64 * du);
+                [
+                    w0,
+                    s0,
+                    3.0 * (w1 - w0) - 2.0 * s0 - s1,
+                    2.0 * (w0 - w1) + s0 + s1,
+                ]
+            })
+            .collect();
+        Unload {
+            m,
+            inv_du: 1.0 / du,
+            cells,
+        }
+    }
+
+    /// `(xᵐ, x^{m+1}/(m+1))` for `x ∈ (0, 1)`.
+    #[inline]
+    fn eval(&self, x: f64) -> (f64, f64) {
+        let u = x.sqrt().sqrt();
+        let s = u * self.inv_du;
+        let c = (s as usize).min(LAW_CELLS - 1);
+        let t = s - c as f64;
+        let k = &self.cells[c];
+        let g = k[0] + t * (k[1] + t * (k[2] + t * k[3]));
+        let dg_dt = k[1] + t * (2.0 * k[2] + t * 3.0 * k[3]);
+        (dg_dt * self.inv_du / (4.0 * u * u * u), g)
+    }
+}
+
+/// Loading history of one tensile term: the largest strain reached, the tension and the
+/// work of loading there (zero: never loaded).
+#[derive(Clone, Copy, Debug, Default)]
+struct History {
+    e_r: f64,
+    t_r: f64,
+    w_r: f64,
+}
+
+impl History {
+    /// Work of loading dissipated on unloading to zero: the potential at zero strain.
+    #[inline]
+    fn dissipated(&self, un: &Unload) -> f64 {
+        self.w_r - self.t_r * self.e_r / (un.m + 1.0)
+    }
+}
+
+/// Tension and potential per area of a tensile term at strain `e` with its history: the
+/// loading law above `ε_r`, the unloading branch below it (and the small linear part in
+/// compression), offset so the potential is continuous.
+#[inline]
+fn tensile_eval(law: &Law, un: &Unload, h: &History, e: f64) -> (f64, f64) {
+    if h.e_r <= 0.0 || e >= h.e_r {
+        return law.eval(e);
+    }
+    let d = h.dissipated(un);
+    if e <= 0.0 {
+        let (t, w) = law.exact(e);
+        return (t, d + w);
+    }
+    let (g, gi) = un.eval(e / h.e_r);
+    (h.t_r * g, d + h.t_r * h.e_r * gi)
+}
+
 /// The cloth.
 #[derive(Clone, Debug)]
 pub struct Cloth {
@@ -472,6 +562,10 @@ pub struct Cloth {
     hinges: Vec<Hinge>,
     hinge_shapes: Vec<[f64; 4]>,
     laws: [Law; 2],
+    unload: [Unload; 2],
+    /// Tensile history per triangle, warp and weft (used when `hysteresis` is on).
+    hist: Vec<[History; 2]>,
+    hysteresis: bool,
     clamp: Clamp,
     h: f64,
     gravity: f64,
@@ -707,6 +801,9 @@ impl Cloth {
             hinges,
             hinge_shapes,
             laws: [Law::new(tw), Law::new(tf)],
+            unload: [Unload::new(tw), Unload::new(tf)],
+            hist: vec![[History::default(); 2]; corners.len()],
+            hysteresis: true,
             clamp,
             h,
             gravity: 9.80665,
@@ -846,7 +943,7 @@ impl Cloth {
                 potential += pg.abs() + pf.abs();
             }
         }
-        for t in &self.tris {
+        for (ti, t) in self.tris.iter().enumerate() {
             let sh = &self.shapes[t.shape as usize];
             let p = t.nodes.map(|k| x[k as usize]);
             let mut acc = [[0.0; 3]; 3];
@@ -867,12 +964,14 @@ impl Cloth {
                     }
                 }
             };
-            // Warp and weft: the tensile laws.
+            // Warp and weft: the tensile laws, with their unloading history.
+            let hist = &self.hist[ti];
             for (term, law) in self.laws.iter().enumerate() {
                 let c = &sh.coef[term];
                 let a = lin(c);
                 let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-                let (tension, energy) = law.eval(len - 1.0);
+                let (tension, energy) =
+                    tensile_eval(law, &self.unload[term], &hist[term], len - 1.0);
                 et += energy;
                 tsum += tension.abs();
                 add(c, a, sh.area * tension / len);
@@ -968,11 +1067,76 @@ impl Cloth {
             w.start_ready = true;
         }
         self.solve(true, self.iterations, 0.0);
+        if self.hysteresis {
+            self.update_history();
+        }
         for k in 0..self.x.len() {
             for d in 0..3 {
                 self.v[k][d] = (1.0 - self.damping) * (self.x[k][d] - self.work.prev[k][d]) / h;
             }
         }
+    }
+
+    /// Record the largest tensile strain each term has reached (after a step).
+    fn update_history(&mut self) {
+        for (t, h) in self.tris.iter().zip(self.hist.iter_mut()) {
+            let sh = &self.shapes[t.shape as usize];
+            for term in 0..2 {
+                let c = sh.coef[term];
+                let mut a = [0.0; 3];
+                for k in 0..3 {
+                    let p = self.x[t.nodes[k] as usize];
+                    for d in 0..3 {
+                        a[d] += c[k] * p[d];
+                    }
+                }
+                let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
+                if strain > h[term].e_r {
+                    let (t_r, w_r) = self.laws[term].exact(strain);
+                    h[term] = History {
+                        e_r: strain,
+                        t_r,
+                        w_r,
+                    };
+                }
+            }
+        }
+    }
+
+    /// Switch the tensile unloading loss RT in the dynamics on (the default) or off. Off
+    /// forgets the loading history: the cloth then follows the loading curves both ways.
+    pub fn set_hysteresis(&mut self, on: bool) {
+        self.hysteresis = on;
+        if !on {
+            self.hist.iter_mut().for_each(|h| *h = Default::default());
+        }
+    }
+
+    /// Record the loading history at the current state (what `step` does after each step),
+    /// for quasi-static protocols driven by static solves. No-op with hysteresis off.
+    pub fn commit_history(&mut self) {
+        if self.hysteresis {
+            self.update_history();
+        }
+    }
+
+    /// Put every node back at rest with zero velocity, keeping the loading history, the
+    /// loads and the constraints' positions: the start of a separate static solve of the
+    /// same model state.
+    pub fn reset_to_rest(&mut self) {
+        for k in 0..self.x.len() {
+            if !self.fixed[k] {
+                self.x[k] = self.rest[k];
+            }
+            self.v[k] = [0.0; 3];
+        }
+    }
+
+    /// Largest tensile strain reached by any term (warp, weft) so far.
+    pub fn max_strain_reached(&self) -> [f64; 2] {
+        self.hist
+            .iter()
+            .fold([0.0f64; 2], |m, h| [m[0].max(h[0].e_r), m[1].max(h[1].e_r)])
     }
 
     /// The static equilibrium of the same energy (from the current state), to `tol` m.
@@ -998,7 +1162,7 @@ impl Cloth {
     /// Elastic energy of a configuration, J.
     fn elastic(&self, x: &[[f64; 3]]) -> f64 {
         let mut e = 0.0;
-        for t in &self.tris {
+        for (ti, t) in self.tris.iter().enumerate() {
             let sh = &self.shapes[t.shape as usize];
             for term in 0..4 {
                 let mut a = [0.0; 3];
@@ -1010,7 +1174,10 @@ impl Cloth {
                 let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
                 e += sh.area
                     * if term < 2 {
-                        self.laws[term].eval(strain).1
+                        // Stored energy: the potential less what unloading dissipates.
+                        let (h, un) = (&self.hist[ti][term], &self.unload[term]);
+                        let d = if h.e_r > 0.0 { h.dissipated(un) } else { 0.0 };
+                        tensile_eval(&self.laws[term], un, h, strain).1 - d
                     } else {
                         0.5 * (sh.w[term] / sh.area) * strain * strain
                     };
@@ -1463,9 +1630,56 @@ mod tests {
     }
 
     #[test]
+    fn unloading_branch_is_tabulated_and_continuous() {
+        let m = material();
+        for t in [&m.tensile_warp, &m.tensile_weft] {
+            let (law, un) = (Law::new(t), Unload::new(t));
+            let mut worst = 0.0f64;
+            for i in 1..2000 {
+                let x = (i as f64 / 2000.0).powi(2);
+                let (g, gi) = un.eval(x);
+                if x > 1e-3 {
+                    worst = worst.max((g / x.powf(un.m) - 1.0).abs());
+                    worst = worst.max((gi * (un.m + 1.0) / x.powf(un.m + 1.0) - 1.0).abs());
+                }
+            }
+            assert!(worst < 1e-5, "unloading table vs formula: {worst}");
+            // A term loaded to EMT/2: continuous tension and potential at ε_r and at 0, and
+            // the recovered work is RT of the loading work (within the 2 % linear share).
+            let e_r = 0.5 * t.eps_m;
+            let (t_r, w_r) = law.exact(e_r);
+            let h = History { e_r, t_r, w_r };
+            let (a, b) = (
+                tensile_eval(&law, &un, &h, e_r * (1.0 - 1e-9)),
+                tensile_eval(&law, &un, &h, e_r * (1.0 + 1e-9)),
+            );
+            assert!((a.0 - b.0).abs() < 1e-6 * t_r && (a.1 - b.1).abs() < 1e-6 * w_r);
+            let (c, d) = (
+                tensile_eval(&law, &un, &h, 1e-12),
+                tensile_eval(&law, &un, &h, -1e-12),
+            );
+            assert!((c.1 - d.1).abs() < 1e-9 * w_r && c.0.abs() < 1e-6 * t_r);
+            let recovered = w_r - h.dissipated(&un);
+            let rt = recovered / w_r;
+            assert!((rt / t.rt - 1.0).abs() < 0.03, "RT {rt} vs {}", t.rt);
+        }
+    }
+
+    #[test]
     fn gradient_is_the_derivative_of_the_objective() {
         let m = material();
         let mut c = Cloth::new(&m, 7, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        // Half the terms carry a loading history, so the unloading branch is checked too.
+        for (i, h) in c.hist.iter_mut().enumerate() {
+            if i % 2 == 0 {
+                for (d, t) in [m.tensile_warp, m.tensile_weft].iter().enumerate() {
+                    let e_r = 0.004 + 0.001 * d as f64;
+                    let law = Law::new(t);
+                    let (t_r, w_r) = law.exact(e_r);
+                    h[d] = History { e_r, t_r, w_r };
+                }
+            }
+        }
         // A deformed state with stretch, shear, bending and compression in it.
         for (k, p) in c.x.iter_mut().enumerate() {
             let (u, v) = (p[0], p[1]);

@@ -4,8 +4,10 @@
 //!
 //! - Tensile: a 5 cm square sample (the KES-FB1 gauge length), clamped along one edge and
 //!   pulled along the opposite, free edge by a line tension raised to 500 gf/cm, without
-//!   gravity; each load is a static solve. EMT is the mean strain of the pulled edge at
-//!   500 gf/cm, WT the work `∫T dε` of the loading curve, LT = WT/(500·EMT/2) (KES units).
+//!   gravity, then unloaded to zero; each load is a static solve whose state enters the
+//!   loading history (the LSM's unloading loss RT). EMT is the mean strain of the pulled
+//!   edge at 500 gf/cm, WT the work `∫T dε` of the loading curve, LT = WT/(500·EMT/2),
+//!   RT the recovered work over WT (KES units).
 //! - Peirce cantilever: a cloth clamped along one edge (two lines of nodes held) droops
 //!   under its weight; the overhang whose tip line (clamp to the middle of the free edge)
 //!   droops 41.5° is found
@@ -24,14 +26,15 @@ pub const GRID: usize = 11;
 /// Recovered parameters with their keys, and the curves, of the mesh tests.
 pub type MeshReport = (Vec<(String, Recovered)>, Vec<Curve>);
 
-/// Recovered `[EMT %, LT, WT gf·cm/cm²]` and the loading curve (strain %, tension gf/cm).
-pub type TensileResult = ([f64; 3], Vec<(f64, f64)>);
+/// Recovered `[EMT %, LT, WT gf·cm/cm², RT %]` and the curve, loading then unloading
+/// (strain %, tension gf/cm).
+pub type TensileResult = ([f64; 4], Vec<(f64, f64)>);
 
 /// Tension steps of the tensile test.
 const STEPS: usize = 25;
 
-/// The tensile test on the mesh along warp (`warp = true`) or weft: `[EMT %, LT, WT
-/// gf·cm/cm²]` and the loading curve (strain %, tension gf/cm).
+/// The tensile test on the mesh along warp (`warp = true`) or weft, loading to 500 gf/cm
+/// and unloading to zero.
 pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, String> {
     let mut mat = m.clone();
     if !warp {
@@ -44,29 +47,47 @@ pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, Stri
     let dx = side / (n - 1) as f64;
     let tm = gf_per_cm_to_n_per_m(500.0);
     let edge: Vec<usize> = (0..n).filter_map(|j| c.node(n - 1, j)).collect();
-    let mut curve = vec![(0.0, 0.0)];
-    for k in 1..=STEPS {
-        let t = tm * k as f64 / STEPS as f64;
+    let load = |c: &mut Cloth, t: f64| -> Result<f64, String> {
         for (j, &node) in edge.iter().enumerate() {
             let trib = if j == 0 || j == n - 1 { dx / 2.0 } else { dx };
             c.set_force(node, [t * trib, 0.0, 0.0])?;
         }
         c.solve_static(1e-11, 200_000)?;
-        let strain = edge.iter().map(|&k| c.x[k][0] - side).sum::<f64>() / (n as f64 * side);
-        curve.push((strain, t));
+        // Quasi-static: each load's state enters the loading history.
+        c.commit_history();
+        Ok(edge.iter().map(|&k| c.x[k][0] - side).sum::<f64>() / (n as f64 * side))
+    };
+    let mut up = vec![(0.0, 0.0)];
+    for k in 1..=STEPS {
+        let t = tm * k as f64 / STEPS as f64;
+        up.push((load(&mut c, t)?, t));
     }
-    let emt = curve.last().map_or(0.0, |p| p.0);
-    let wt: f64 = curve
-        .windows(2)
-        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
-        .sum();
+    let mut down = vec![*up.last().unwrap_or(&(0.0, 0.0))];
+    for k in (0..STEPS).rev() {
+        let t = tm * k as f64 / STEPS as f64;
+        down.push((load(&mut c, t)?, t));
+    }
+    let area = |p: &[(f64, f64)]| -> f64 {
+        p.windows(2)
+            .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+            .sum()
+    };
+    let emt = up.last().map_or(0.0, |p| p.0);
+    let wt = area(&up);
+    let wr = -area(&down);
     let lt = wt / (tm * emt / 2.0);
-    let kes_curve = curve
+    let kes_curve = up
         .iter()
+        .chain(&down)
         .map(|&(e, t)| (100.0 * e, t / gf_per_cm_to_n_per_m(1.0)))
         .collect();
     Ok((
-        [100.0 * emt, lt, wt / gf_cm_per_cm2_to_j_per_m2(1.0)],
+        [
+            100.0 * emt,
+            lt,
+            wt / gf_cm_per_cm2_to_j_per_m2(1.0),
+            100.0 * wr / wt,
+        ],
         kes_curve,
     ))
 }
@@ -125,10 +146,11 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
     };
     for (dir, warp) in [("warp", true), ("weft", false)] {
         let v = |k: &str| if warp { f.warp(k) } else { f.weft(k) };
-        let ([emt, lt, wt], c) = tensile(&m, warp, n)?;
+        let ([emt, lt, wt, rt], c) = tensile(&m, warp, n)?;
         params.push((format!("mesh.EMT.{dir}"), rec(v("EMT"), emt)));
         params.push((format!("mesh.LT.{dir}"), rec(v("LT"), lt)));
         params.push((format!("mesh.WT.{dir}"), rec(v("WT"), wt)));
+        params.push((format!("mesh.RT.{dir}"), rec(v("RT"), rt)));
         curves.push(Curve {
             name: format!("mesh tensile {dir}"),
             x: "strain (%)".into(),

@@ -15,27 +15,47 @@ fn settle(c: &mut Cloth, seconds: f64) {
     }
 }
 
+fn worst_distance(a: &Cloth, b: &Cloth) -> f64 {
+    a.x.iter()
+        .zip(&b.x)
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn settled_shape_equals_the_static_equilibrium() {
     let m = material("royal-target");
+    // Without hysteresis: against the static equilibrium of a fresh cloth.
     let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    c.set_hysteresis(false);
     settle(&mut c, 20.0);
-    let dynamic = c.clone();
     let mut s = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    s.set_hysteresis(false);
     let it = s.solve_static(1e-10, 200_000).expect("static solve");
     let sag = s.max_sag();
     assert!(sag > 1e-4, "the cloth sags ({sag} m)");
-    let worst = dynamic
-        .x
-        .iter()
-        .zip(&s.x)
-        .map(|(a, b)| {
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        })
-        .fold(0.0, f64::max);
+    let worst = worst_distance(&c, &s);
     assert!(
         worst < 0.01 * sag,
         "settled vs static: {worst} m of {sag} m sag ({it} static iterations)"
+    );
+    // With the tensile unloading loss: against the static equilibrium, solved from the
+    // flat cloth, of the same model with the loading history the run left behind.
+    let mut h = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    settle(&mut h, 20.0);
+    let strain = h.max_strain_reached();
+    assert!(strain[0] > 0.0, "the run loaded the cloth ({strain:?})");
+    let mut hs = h.clone();
+    hs.reset_to_rest();
+    hs.solve_static(1e-10, 200_000)
+        .expect("static solve with history");
+    let worst = worst_distance(&h, &hs);
+    assert!(
+        worst < 0.01 * hs.max_sag(),
+        "settled vs static with history: {worst} m of {} m sag",
+        hs.max_sag()
     );
 }
 

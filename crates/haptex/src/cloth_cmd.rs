@@ -365,10 +365,12 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         return bench(&m, a, clamp, h);
     }
     let (c, times, settled) = simulate(&m, a.grid, a.side, clamp, h, a.seconds, a.iterations)?;
-    // The static equilibrium of the same model, solved separately (up to 64²: a tight
-    // static solve at 128² takes minutes).
+    // The static equilibrium of the same model, solved separately from the flat cloth with
+    // the loading history the run left behind (up to 64²: a tight static solve at 128²
+    // takes minutes).
     let stat = if a.grid <= 64 {
-        let mut st_cloth = Cloth::new(&m, a.grid, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+        let mut st_cloth = c.clone();
+        st_cloth.reset_to_rest();
         st_cloth
             .solve_static(1e-10, 100_000)
             .ok()
@@ -415,7 +417,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     if let Some(st) = metrics.static_max_sag_m {
         let _ = writeln!(
             s,
-            "| static equilibrium sag (solved separately) | {:.3} mm ({:+.3} %) |",
+            "| static equilibrium sag (solved separately from flat, same loading history) | {:.3} mm ({:+.3} %) |",
             st * 1e3,
             100.0 * metrics.settled_vs_static_rel.unwrap_or(f64::NAN)
         );

@@ -29,8 +29,14 @@
 //! wave speed ~100 m/s); Newton needs a new factorisation per iteration; XPBD and plain
 //! projective dynamics converge too slowly on stiff, nearly inextensible fabrics. The
 //! tensile work is tabulated (a cubic Hermite in `(ε/ε_m)^{1/4}`) so no `powf` runs per term.
-//! Hysteresis (RT, 2HG, 2HB) is not in the LSM dynamics; it is part of the material laws and
-//! of the virtual tests.
+//!
+//! **Tensile unloading (RT).** Each tensile term keeps the largest strain it has reached,
+//! `ε_r`, updated after every step ([`Cloth::commit_history`] for static protocols). Below
+//! `ε_r` it follows the unloading branch `T_r (ε/ε_r)^m`, `m = (n+1)/RT − 1`, with its
+//! potential offset by the dissipated work so the potential is continuous. Within one step
+//! the history is frozen, so each step is still the minimisation of a fixed potential.
+//! Shear (2HG, 2HG5) and bending (2HB) hysteresis are in the material laws and their
+//! virtual tests, not yet in the LSM dynamics.
 //!
 //! The static equilibrium of the same energy is solved by the same L-BFGS without the
 //! inertia term, to a tight tolerance.

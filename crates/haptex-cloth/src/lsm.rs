@@ -785,8 +785,9 @@ impl Cloth {
             } else {
                 mat.bending_weft.b
             };
-            // Interior area only: edges on the boundary carry no hinge.
-            let inner = (side - 2.0 * dx) * side;
+            // The n − 2 interior lines of hinges across the bending direction each stand for
+            // a strip dx wide: the edges on the boundary carry no hinge.
+            let inner = (side - dx) * side;
             cal += 0.5 * (0.5 * b * kappa * kappa * inner) / e.max(1e-300);
         }
         let root = cal.sqrt();

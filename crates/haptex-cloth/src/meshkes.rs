@@ -21,7 +21,7 @@ use crate::material::Material;
 use crate::units::*;
 
 /// Nodes per side of the test meshes.
-pub const GRID: usize = 11;
+pub const GRID: usize = 21;
 
 /// Recovered parameters with their keys, and the curves, of the mesh tests.
 pub type MeshReport = (Vec<(String, Recovered)>, Vec<Curve>);
@@ -52,7 +52,7 @@ pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, Stri
             let trib = if j == 0 || j == n - 1 { dx / 2.0 } else { dx };
             c.set_force(node, [t * trib, 0.0, 0.0])?;
         }
-        c.solve_static(1e-11, 200_000)?;
+        c.solve_static(1e-9, 200_000)?;
         // Quasi-static: each load's state enters the loading history.
         c.commit_history();
         Ok(edge.iter().map(|&k| c.x[k][0] - side).sum::<f64>() / (n as f64 * side))
@@ -122,7 +122,8 @@ pub fn bending_length(m: &Material, n: usize) -> Result<f64, String> {
             "the droop does not cross 41.5° between overhangs {lo} and {hi} m"
         ));
     }
-    for _ in 0..24 {
+    // 16 halvings of 3.5 c: the overhang to 5e-5 c.
+    for _ in 0..16 {
         let mid = 0.5 * (lo + hi);
         if droop(m, mid, n)? < target {
             lo = mid;

@@ -162,8 +162,8 @@ fn csv_import_round_trips_and_rejects_gaps() {
 #[test]
 fn mesh_kes_tests_recover_the_input() {
     // The LSM's mesh against the KES-F values: tensile within 5 %; the Peirce bending
-    // length on the mesh approaches (B̄/W)^(1/3) under refinement (the material-level
-    // test above holds it within 10 %).
+    // length on the mesh approaches (B̄/W)^(1/3) under refinement and is within 10 % at
+    // 21² (the material-level test above holds the elastica within 10 % too).
     let lib = Library::embedded().expect("lib");
     for name in ["royal-target", "kumari2016-denim-a"] {
         let f = lib.get(name).expect("fabric");
@@ -187,9 +187,9 @@ fn mesh_kes_tests_recover_the_input() {
     let err = |n: usize| {
         (haptex_cloth::meshkes::bending_length(&m, n).expect("cantilever") / c_kes - 1.0).abs()
     };
-    let (coarse, fine) = (err(7), err(13));
+    let (coarse, fine) = (err(11), err(21));
     assert!(
-        fine < coarse && fine < 0.2,
-        "mesh bending length error {coarse} at 7², {fine} at 13²"
+        fine < coarse && fine < 0.10,
+        "mesh bending length error {coarse} at 11², {fine} at 21²"
     );
 }

@@ -438,7 +438,7 @@ impl Law {
     }
 
     /// Tension and work per area at strain `e`.
-    #[inline]
+    #[inline(always)]
     fn eval(&self, e: f64) -> (f64, f64) {
         let r = e * self.inv_eps;
         if !(r > 0.0 && r < U_MAX) {
@@ -502,7 +502,7 @@ impl Unload {
     }
 
     /// `(xᵐ, x^{m+1}/(m+1))` for `x ∈ (0, 1)`.
-    #[inline]
+    #[inline(always)]
     fn eval(&self, x: f64) -> (f64, f64) {
         let u = x.sqrt().sqrt();
         let s = u * self.inv_du;
@@ -526,7 +526,7 @@ struct History {
 
 impl History {
     /// Work of loading dissipated on unloading to zero: the potential at zero strain.
-    #[inline]
+    #[inline(always)]
     fn dissipated(&self, un: &Unload) -> f64 {
         self.w_r - self.t_r * self.e_r / (un.m + 1.0)
     }
@@ -535,7 +535,7 @@ impl History {
 /// Tension and potential per area of a tensile term at strain `e` with its history: the
 /// loading law above `ε_r`, the unloading branch below it (and the small linear part in
 /// compression), offset so the potential is continuous.
-#[inline]
+#[inline(always)]
 fn tensile_eval(law: &Law, un: &Unload, h: &History, e: f64) -> (f64, f64) {
     if h.e_r <= 0.0 || e >= h.e_r {
         return law.eval(e);
@@ -950,7 +950,7 @@ impl Cloth {
                 potential += pg.abs() + pf.abs();
             }
         }
-        for (ti, t) in self.tris.iter().enumerate() {
+        for (t, hist) in self.tris.iter().zip(&self.hist) {
             let sh = &self.shapes[t.shape as usize];
             let p = t.nodes.map(|k| x[k as usize]);
             let mut acc = [[0.0; 3]; 3];
@@ -972,13 +972,15 @@ impl Cloth {
                 }
             };
             // Warp and weft: the tensile laws, with their unloading history.
-            let hist = &self.hist[ti];
-            for (term, law) in self.laws.iter().enumerate() {
-                let c = &sh.coef[term];
+            for (((c, law), un), h) in sh.coef[..2]
+                .iter()
+                .zip(&self.laws)
+                .zip(&self.unload)
+                .zip(hist)
+            {
                 let a = lin(c);
                 let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-                let (tension, energy) =
-                    tensile_eval(law, &self.unload[term], &hist[term], len - 1.0);
+                let (tension, energy) = tensile_eval(law, un, h, len - 1.0);
                 et += energy;
                 tsum += tension.abs();
                 add(c, a, sh.area * tension / len);
@@ -995,13 +997,14 @@ impl Cloth {
             }
             e += sh.area * et;
             tension_area += sh.area * tsum;
-            for r in 0..3 {
-                let fi = t.free[r];
+            for (&fi, a) in t.free.iter().zip(&acc) {
                 if fi != FIXED {
                     let o = 3 * fi as usize;
-                    grad[o] += acc[r][0];
-                    grad[o + 1] += acc[r][1];
-                    grad[o + 2] += acc[r][2];
+                    if let Some(g) = grad.get_mut(o..o + 3) {
+                        g[0] += a[0];
+                        g[1] += a[1];
+                        g[2] += a[2];
+                    }
                 }
             }
         }
@@ -1015,12 +1018,13 @@ impl Cloth {
                 }
             }
             e += 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            for k in 0..4 {
-                let m = hg.free[k];
+            for (&m, &ck) in hg.free.iter().zip(c) {
                 if m != FIXED {
                     let o = 3 * m as usize;
-                    for d in 0..3 {
-                        grad[o + d] += c[k] * v[d];
+                    if let Some(g) = grad.get_mut(o..o + 3) {
+                        g[0] += ck * v[0];
+                        g[1] += ck * v[1];
+                        g[2] += ck * v[2];
                     }
                 }
             }
@@ -1259,21 +1263,18 @@ impl Cloth {
                 let (i, a) = (slot(s), alpha[slot(s)]);
                 let y = &w.y_hist[i];
                 // The first update reads the gradient itself (no copy pass).
-                if s + 1 < count {
-                    let nx = &w.s[slot(s + 1)];
-                    let mut acc = 0.0;
-                    for k in 0..3 * nf {
-                        let base = if s == 0 { w.grad[k] } else { w.dir[k] };
-                        let d = base - a * y[k] as f64;
-                        w.dir[k] = d;
-                        acc += nx[k] as f64 * d;
+                if s == 0 {
+                    for ((d, &g), &yk) in w.dir.iter_mut().zip(&w.grad).zip(y) {
+                        *d = g - a * yk as f64;
                     }
-                    alpha[slot(s + 1)] = rho[slot(s + 1)] * acc;
                 } else {
-                    for k in 0..3 * nf {
-                        let base = if s == 0 { w.grad[k] } else { w.dir[k] };
-                        w.dir[k] = base - a * y[k] as f64;
+                    for (d, &yk) in w.dir.iter_mut().zip(y) {
+                        *d -= a * yk as f64;
                     }
+                }
+                if s + 1 < count {
+                    let j = slot(s + 1);
+                    alpha[j] = rho[j] * dot32(&w.s[j], &w.dir);
                 }
             }
             factor.solve3(&mut w.dir, &mut w.mem);
@@ -1284,24 +1285,14 @@ impl Cloth {
                     let i = slot(s);
                     let c = alpha[i] - beta;
                     let sv = &w.s[i];
+                    for (d, &sk) in w.dir.iter_mut().zip(sv) {
+                        *d += c * sk as f64;
+                    }
                     if s > 0 {
-                        let ny = &w.y_hist[slot(s - 1)];
-                        let mut acc = 0.0;
-                        for k in 0..3 * nf {
-                            w.dir[k] += c * sv[k] as f64;
-                            acc += ny[k] as f64 * w.dir[k];
-                        }
-                        beta = rho[slot(s - 1)] * acc;
+                        let j = slot(s - 1);
+                        beta = rho[j] * dot32(&w.y_hist[j], &w.dir);
                     } else {
-                        // The last update also forms the slope and the largest move.
-                        let (mut gd, mut mx) = (0.0f64, 0.0f64);
-                        for k in 0..3 * nf {
-                            let d = w.dir[k] + c * sv[k] as f64;
-                            w.dir[k] = d;
-                            gd += w.grad[k] * d;
-                            mx = mx.max(d.abs());
-                        }
-                        slope_max = Some((-gd, mx));
+                        slope_max = Some(slope_and_max(&w.grad, &w.dir));
                     }
                 }
             }
@@ -1335,13 +1326,17 @@ impl Cloth {
             let mut accepted = false;
             for _ in 0..12 {
                 let w = &mut self.work;
-                for (fi, &k) in self.free.iter().enumerate() {
+                for (((&k, cur), old), dir) in self
+                    .free
+                    .iter()
+                    .zip(w.cur.chunks_exact_mut(3))
+                    .zip(w.x_old.chunks_exact(3))
+                    .zip(w.dir.chunks_exact(3))
+                {
                     for d in 0..3 {
-                        let i = 3 * fi + d;
-                        let v = w.x_old[i] - t * w.dir[i];
-                        w.cur[i] = v;
-                        self.x[k][d] = v;
+                        cur[d] = old[d] - t * dir[d];
                     }
+                    self.x[k].copy_from_slice(cur);
                 }
                 e = self.local(dynamic);
                 // Armijo, with the objective's rounding as the floor.
@@ -1370,10 +1365,16 @@ impl Cloth {
             // they only shape the Hessian estimate).
             let i = head;
             let mut sy = 0.0;
-            for k in 0..3 * nf {
-                let (sk, yk) = ((-t * w.dir[k]) as f32, (w.grad[k] - w.grad_old[k]) as f32);
-                w.s[i][k] = sk;
-                w.y_hist[i][k] = yk;
+            for ((((sv, yv), &d), &g), &g0) in w.s[i]
+                .iter_mut()
+                .zip(w.y_hist[i].iter_mut())
+                .zip(&w.dir)
+                .zip(&w.grad)
+                .zip(&w.grad_old)
+            {
+                let (sk, yk) = ((-t * d) as f32, (g - g0) as f32);
+                *sv = sk;
+                *yv = yk;
                 sy += sk as f64 * yk as f64;
             }
             if sy > 0.0 && sy.is_finite() {

@@ -1732,38 +1732,29 @@ mod tests {
         for _ in 0..3 {
             c.step();
         }
-        let mut fresh = c.clone();
-        fresh
-            .work
-            .x_eval
-            .iter_mut()
-            .for_each(|p| *p = [f64::NAN; 3]);
-        c.step();
-        fresh.step();
-        let worst =
+        // One step of `c` against one step of a copy whose carried objective is forgotten.
+        let carried_vs_fresh = |c: &mut Cloth| {
+            let mut fresh = c.clone();
+            fresh
+                .work
+                .x_eval
+                .iter_mut()
+                .for_each(|p| *p = [f64::NAN; 3]);
+            c.step();
+            fresh.step();
             c.x.iter()
                 .zip(&fresh.x)
                 .flat_map(|(p, q)| (0..3).map(move |d| (p[d] - q[d]).abs()))
-                .fold(0.0, f64::max);
+                .fold(0.0, f64::max)
+        };
+        let worst = carried_vs_fresh(&mut c);
         assert!(worst < 1e-12, "carried vs fresh start: {worst} m");
         // Moving a held node invalidates the carried objective.
         let k = c.node(0, 5).expect("node");
         let p = c.x[k];
         c.move_held(&[(k, [p[0], p[1], p[2] + 1e-3])])
             .expect("held");
-        let mut fresh = c.clone();
-        fresh
-            .work
-            .x_eval
-            .iter_mut()
-            .for_each(|p| *p = [f64::NAN; 3]);
-        c.step();
-        fresh.step();
-        let worst =
-            c.x.iter()
-                .zip(&fresh.x)
-                .flat_map(|(p, q)| (0..3).map(move |d| (p[d] - q[d]).abs()))
-                .fold(0.0, f64::max);
+        let worst = carried_vs_fresh(&mut c);
         assert!(worst < 1e-12, "after moving a held node: {worst} m");
     }
 

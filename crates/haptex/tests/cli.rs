@@ -486,3 +486,43 @@ fn cloth_128_fits_in_50_mb() {
         assert!(peak < 50.0, "peak resident memory {peak} MB at 128²");
     }
 }
+
+#[test]
+fn fabric_test_mesh_rows() {
+    let out = haptex(&[
+        "fabric",
+        "test",
+        "royal-target",
+        "--mesh",
+        "--mesh-grid",
+        "7",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("json");
+    for k in [
+        "mesh.EMT.warp",
+        "mesh.LT.weft",
+        "mesh.WT.warp",
+        "mesh.RT.weft",
+        "mesh.bending_length_cm",
+        "EMT.warp",
+    ] {
+        assert!(v[k]["recovered"].is_number(), "{k}");
+    }
+    let bad = haptex(&[
+        "fabric",
+        "test",
+        "royal-target",
+        "--mesh",
+        "--mesh-grid",
+        "2",
+    ]);
+    assert!(
+        !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--mesh-grid 2")
+    );
+}

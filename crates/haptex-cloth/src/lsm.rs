@@ -369,37 +369,27 @@ const LAW_CELLS: usize = 1024;
 /// Largest tabulated strain, in units of EMT.
 const U_MAX: f64 = 1.5;
 
-/// The loading law of a tensile direction, `T = T_m [(1−α) rⁿ + α r]`, `r = ε/ε_m`, and its
-/// work `W = ε_m ∫₀ʳ T dr`, as in [`crate::material::Tensile`]. The local step evaluates
-/// it for every tensile term on every iteration, so the power part of `W` is tabulated as
-/// a piecewise cubic Hermite in `u = r^{1/4}` (where it goes as `u^{4n+4}`: the cells
-/// crowd towards small strains, where the relative accuracy matters) and its
-/// tension is the table's exact derivative; the linear part is exact. Tension and energy
-/// stay consistent and continuously differentiable, which the line search relies on.
-/// Compression (the small linear part) and strains beyond 1.5 EMT use the formula.
+/// `xᵖ` and its integral `x^{p+1}/(p+1)` on `(0, x_max)`, tabulated as a piecewise cubic
+/// Hermite of the integral in `u = x^{1/4}` (where it goes as `u^{4p+4}`: the cells crowd
+/// towards small `x`, where the relative accuracy matters); `xᵖ` is the table's exact
+/// derivative, so the two stay consistent and continuously differentiable, which the line
+/// search relies on. Shared by the loading and the unloading branches.
 #[derive(Clone, Debug)]
-struct Law {
-    inv_eps: f64,
-    eps: f64,
-    n: f64,
-    /// `T_m (1 − α)`, `T_m α`.
-    a: f64,
-    b: f64,
+struct PowerTable {
     inv_du: f64,
     /// Per cell, the cubic's coefficients in the local coordinate `t ∈ [0, 1)`.
     cells: Vec<[f64; 4]>,
 }
 
-impl Law {
-    fn new(t: &crate::material::Tensile) -> Law {
-        let a = t.t_m * (1.0 - crate::material::ALPHA);
-        let n = t.n;
-        let du = U_MAX.sqrt().sqrt() / LAW_CELLS as f64;
-        // Power part P(u) = ε_m a u^{4n+4}/(n+1) and dP/du · du at the knots.
+impl PowerTable {
+    fn new(p: f64, x_max: f64) -> PowerTable {
+        let du = x_max.sqrt().sqrt() / LAW_CELLS as f64;
+        // The integral I(u) = u^{4p+4}/(p+1) and dI/du · du at the knots.
         let knot = |u: f64| {
-            let p = t.eps_m * a * u.powf(4.0 * n + 4.0) / (n + 1.0);
-            let s = 4.0 * t.eps_m * a * u.powf(4.0 * n + 3.0) * du;
-            (p, s)
+            (
+                u.powf(4.0 * p + 4.0) / (p + 1.0),
+                4.0 * u.powf(4.0 * p + 3.0) * du,
+            )
         };
         let cells = (0..LAW_CELLS)
             .map(|c| {
@@ -413,14 +403,56 @@ impl Law {
                 ]
             })
             .collect();
+        PowerTable {
+            inv_du: 1.0 / du,
+            cells,
+        }
+    }
+
+    /// `(xᵖ, x^{p+1}/(p+1))` for `x` in the table's range.
+    #[inline(always)]
+    fn eval(&self, x: f64) -> (f64, f64) {
+        let u = x.sqrt().sqrt();
+        let s = u * self.inv_du;
+        let c = (s as usize).min(LAW_CELLS - 1);
+        let t = s - c as f64;
+        let k = &self.cells[c];
+        let integral = k[0] + t * (k[1] + t * (k[2] + t * k[3]));
+        let di_dt = k[1] + t * (2.0 * k[2] + t * 3.0 * k[3]);
+        // dI/dx = (dI/dt)(dt/du)(du/dx), du/dx = 1/(4u³).
+        (di_dt * self.inv_du / (4.0 * u * u * u), integral)
+    }
+
+    fn bytes(&self) -> usize {
+        self.cells.len() * std::mem::size_of::<[f64; 4]>()
+    }
+}
+
+/// The loading law of a tensile direction, `T = T_m [(1−α) rⁿ + α r]`, `r = ε/ε_m`, and its
+/// work `W = ε_m ∫₀ʳ T dr`, as in [`crate::material::Tensile`]. The local step evaluates
+/// it for every tensile term on every iteration, so the power part comes from a
+/// [`PowerTable`] (no `powf` per term); the linear part is exact. Compression (the small
+/// linear part) and strains beyond 1.5 EMT use the formula.
+#[derive(Clone, Debug)]
+struct Law {
+    inv_eps: f64,
+    eps: f64,
+    n: f64,
+    /// `T_m (1 − α)`, `T_m α`.
+    a: f64,
+    b: f64,
+    power: PowerTable,
+}
+
+impl Law {
+    fn new(t: &crate::material::Tensile) -> Law {
         Law {
             inv_eps: 1.0 / t.eps_m,
             eps: t.eps_m,
-            n,
-            a,
+            n: t.n,
+            a: t.t_m * (1.0 - crate::material::ALPHA),
             b: t.t_m * crate::material::ALPHA,
-            inv_du: 1.0 / du,
-            cells,
+            power: PowerTable::new(t.n, U_MAX),
         }
     }
 
@@ -444,17 +476,10 @@ impl Law {
         if !(r > 0.0 && r < U_MAX) {
             return self.exact(e);
         }
-        let u = r.sqrt().sqrt();
-        let s = u * self.inv_du;
-        let c = (s as usize).min(LAW_CELLS - 1);
-        let t = s - c as f64;
-        let k = &self.cells[c];
-        let work = k[0] + t * (k[1] + t * (k[2] + t * k[3]));
-        let dw_dt = k[1] + t * (2.0 * k[2] + t * 3.0 * k[3]);
-        // dP/dε = (dP/dt)(dt/du)(du/dε), du/dε = 1/(4 u³ ε_m).
+        let (rn, rn1) = self.power.eval(r);
         (
-            dw_dt * self.inv_du / (4.0 * u * u * u * self.eps) + self.b * r,
-            work + 0.5 * self.b * self.eps * r * r,
+            self.a * rn + self.b * r,
+            self.eps * (self.a * rn1 + 0.5 * self.b * r * r),
         )
     }
 }
@@ -463,55 +488,27 @@ impl Law {
 /// reached `ε_r` (tension `T_r`), `T_U = T_r xᵐ` with `x = ε/ε_r`, whose work below `ε_r` is
 /// `T_r ε_r x^{m+1}/(m+1)`. `m = (n+1)/RT − 1` makes the recovered work RT of the loading
 /// work for the power part of the law; [`crate::material::Tensile::tension`] also counts
-/// the 2 % linear share in `m`, which moves it by about 1 %. Tabulated like [`Law`], in
-/// `x^{1/4}` (one table per direction, shared by every term).
+/// the 2 % linear share in `m`, which moves it by about 1 %. One [`PowerTable`] per
+/// direction, shared by every term.
 #[derive(Clone, Debug)]
 struct Unload {
     m: f64,
-    inv_du: f64,
-    cells: Vec<[f64; 4]>,
+    power: PowerTable,
 }
 
 impl Unload {
     fn new(t: &crate::material::Tensile) -> Unload {
         let m = ((t.n + 1.0) / t.rt.max(1e-3) - 1.0).max(0.0);
-        let du = 1.0 / LAW_CELLS as f64;
-        let knot = |u: f64| {
-            (
-                u.powf(4.0 * m + 4.0) / (m + 1.0),
-                4.0 * u.powf(4.0 * m + 3.0) * du,
-            )
-        };
-        let cells = (0..LAW_CELLS)
-            .map(|c| {
-                let (w0, s0) = knot(c as f64 * du);
-                let (w1, s1) = knot((c + 1) as f64 * du);
-                [
-                    w0,
-                    s0,
-                    3.0 * (w1 - w0) - 2.0 * s0 - s1,
-                    2.0 * (w0 - w1) + s0 + s1,
-                ]
-            })
-            .collect();
         Unload {
             m,
-            inv_du: 1.0 / du,
-            cells,
+            power: PowerTable::new(m, 1.0),
         }
     }
 
     /// `(xᵐ, x^{m+1}/(m+1))` for `x ∈ (0, 1)`.
     #[inline(always)]
     fn eval(&self, x: f64) -> (f64, f64) {
-        let u = x.sqrt().sqrt();
-        let s = u * self.inv_du;
-        let c = (s as usize).min(LAW_CELLS - 1);
-        let t = s - c as f64;
-        let k = &self.cells[c];
-        let g = k[0] + t * (k[1] + t * (k[2] + t * k[3]));
-        let dg_dt = k[1] + t * (2.0 * k[2] + t * 3.0 * k[3]);
-        (dg_dt * self.inv_du / (4.0 * u * u * u), g)
+        self.power.eval(x)
     }
 }
 
@@ -1569,7 +1566,8 @@ impl Cloth {
             + self.free.len() * std::mem::size_of::<usize>()
             + self.tris.len() * std::mem::size_of::<Tri>()
             + self.hinges.len() * std::mem::size_of::<Hinge>()
-            + (self.laws[0].cells.len() + self.laws[1].cells.len()) * 4 * f
+            + self.laws.iter().map(|l| l.power.bytes()).sum::<usize>()
+            + self.unload.iter().map(|u| u.power.bytes()).sum::<usize>()
             + self.system.bytes()
             + self.statics.as_ref().map_or(0, |s| s.bytes())
             + self.work.bytes()

@@ -35,8 +35,23 @@
 //! `ε_r` it follows the unloading branch `T_r (ε/ε_r)^m`, `m = (n+1)/RT − 1`, with its
 //! potential offset by the dissipated work so the potential is continuous. Within one step
 //! the history is frozen, so each step is still the minimisation of a fixed potential.
-//! Shear (2HG, 2HG5) and bending (2HB) hysteresis are in the material laws and their
-//! virtual tests, not yet in the LSM dynamics.
+//!
+//! **Shear and bending hysteresis (2HG, 2HG5, 2HB).** Jenkins elements (a spring `k_h`
+//! in series with a slider of threshold `h`, [`crate::material`]) on each triangle's shear
+//! angle `γ = |d₊| − |d₋|` and on each hinge's vector `v`. Within a step the slider's slip
+//! is implicit and its previous value frozen, which makes the element's contribution the
+//! incremental potential `min_{s'} ½ k_h (u − s')² + h|s'|` of its elongation `u` past the
+//! frozen slip: `½ k_h u²` while it sticks, `h|u| − h²/(2k_h)` once it slips. It is convex
+//! and C¹, so each step stays the minimisation of a fixed potential (and implicit Euler
+//! stays dissipative); after the step the slips follow the return map. The shear threshold
+//! `h(|γ|)` (2HG/2 at 0.5° to 2HG5/2 at 5°) is frozen per step at the step's start. A
+//! hinge's element acts on `|v − s|` with the stick ratio `ρ = k_h/B̄` and a threshold
+//! `r` calibrated like the hinges (a cylinder bent past the stick range carries 2HB/2 more
+//! moment); its slip vector is projected on the hinge's normal after each step, so it turns
+//! with the cloth. `H₀` leaves the stick stiffness out: counting it (`2k_h` on the
+//! diagonals, `1 + ρ` on the hinges) converged more slowly, because in motion most elements
+//! slip (64², one step after five: 2.3 against 1.8 µm from the converged step after 6
+//! iterations).
 //!
 //! The static equilibrium of the same energy is solved by the same L-BFGS without the
 //! inertia term, to a tight tolerance.
@@ -546,6 +561,31 @@ fn tensile_eval(law: &Law, un: &Unload, h: &History, e: f64) -> (f64, f64) {
     (h.t_r * g, d + h.t_r * h.e_r * gi)
 }
 
+/// Slip state of a triangle's shear Jenkins element: the slider's slip `s` (in shear
+/// angle) and the threshold `f` frozen for the current step (the material's `h(|γ|)` at
+/// the step's start).
+#[derive(Clone, Copy, Debug, Default)]
+struct Slip {
+    s: f64,
+    f: f64,
+}
+
+/// Force and incremental potential of a Jenkins element (spring `k` in series with a
+/// slider of threshold `f`) at elongation `u` past its frozen slip: `½ k u²` while it
+/// sticks (`k|u| ≤ f`), `f|u| − f²/(2k)` once it slips. This is the potential
+/// `min_{s'} ½ k (u − s')² + f |s'|` of implicit (backward-Euler) slip over the step, so a
+/// step with frozen slips is still the minimisation of a convex, C¹ potential and the
+/// force is exactly the element's return-mapped force.
+#[inline(always)]
+fn jenkins(u: f64, k: f64, f: f64) -> (f64, f64) {
+    let t = k * u;
+    if t.abs() <= f {
+        (t, 0.5 * t * u)
+    } else {
+        (f.copysign(u), f * u.abs() - 0.5 * f * f / k)
+    }
+}
+
 /// The cloth.
 #[derive(Clone, Debug)]
 pub struct Cloth {
@@ -568,6 +608,19 @@ pub struct Cloth {
     unload: [Unload; 2],
     /// Tensile history per triangle, warp and weft (used when `hysteresis` is on).
     hist: Vec<[History; 2]>,
+    /// Shear Jenkins element per triangle (2HG, 2HG5).
+    slips: Vec<Slip>,
+    shear: crate::material::Shear,
+    /// Stick stiffness `k_h` of the shear elements, N/m per radian.
+    k_shear: f64,
+    /// Bending Jenkins element per hinge (2HB): the slip vector in the hinge's `v` space,
+    /// kept along the hinge's normal.
+    bend_slip: Vec<[f64; 3]>,
+    /// Per hinge shape, the threshold `r` of `|v − s|`.
+    hinge_limits: Vec<f64>,
+    /// Stick stiffness of the bending elements over the hinges' own, `ρ = k_h/B̄`.
+    bend_ratio: f64,
+    /// Hysteresis (RT, 2HG/2HG5, 2HB) in the dynamics.
     hysteresis: bool,
     clamp: Clamp,
     h: f64,
@@ -762,6 +815,8 @@ impl Cloth {
         // Scale the hinges so a cylinder of curvature κ stores B κ²/2 per area (calibrated
         // on this mesh, warp and weft averaged).
         let mut cal = 0.0;
+        // Per hinge shape, the mean over the two directions of |v|/κ on the cylinder.
+        let mut sigma = vec![0.0; hinge_shapes.len()];
         for dir in 0..2 {
             let kappa = 1.0 / side;
             let pos: Vec<[f64; 3]> = rest
@@ -777,6 +832,10 @@ impl Cloth {
                 .iter()
                 .map(|hg| hinge_energy(hg, &hinge_shapes, &pos))
                 .sum();
+            for hg in &hinges {
+                sigma[hg.shape as usize] +=
+                    0.5 * (2.0 * hinge_energy(hg, &hinge_shapes, &pos)).sqrt() / kappa;
+            }
             let b = if dir == 0 {
                 mat.bending_warp.b
             } else {
@@ -791,6 +850,27 @@ impl Cloth {
         hinge_shapes
             .iter_mut()
             .for_each(|s| s.iter_mut().for_each(|c| *c *= root));
+        // The bending Jenkins elements: stick stiffness ρ times the hinge's own, and a
+        // threshold r = c·σ̄ per hinge (σ̄ its mean |v|/κ on the calibration cylinders), with
+        // c set so a cylinder bent past the stick range carries the moment 2HB/2 on top of
+        // Bκ, warp and weft averaged: Σ ρ r σ̄ = (2HB/2)·(inner area).
+        let (bw, bf) = (&mat.bending_warp, &mat.bending_weft);
+        let bend_ratio = (bw.k_h + bf.k_h) / (bw.b + bf.b).max(1e-300);
+        // σ̄ was summed over every hinge of a shape (they are equal): back to one.
+        let mut count = vec![0usize; hinge_shapes.len()];
+        hinges.iter().for_each(|hg| count[hg.shape as usize] += 1);
+        let sigma: Vec<f64> = sigma
+            .iter()
+            .zip(&count)
+            .map(|(s, &c)| root * s / c.max(1) as f64)
+            .collect();
+        let s2: f64 = hinges
+            .iter()
+            .map(|hg| sigma[hg.shape as usize].powi(2))
+            .sum();
+        let c_lim = 0.5 * (bw.h + bf.h) * (side - dx) * side / (bend_ratio * s2).max(1e-300);
+        let hinge_limits: Vec<f64> = sigma.iter().map(|s| c_lim * s).collect();
+        let n_hinges = hinges.len();
         let fixed: Vec<bool> = (0..n * n).map(|k| clamp.holds(n, k % n, k / n)).collect();
         let mut cloth = Cloth {
             n,
@@ -807,6 +887,18 @@ impl Cloth {
             laws: [Law::new(tw), Law::new(tf)],
             unload: [Unload::new(tw), Unload::new(tf)],
             hist: vec![[History::default(); 2]; corners.len()],
+            slips: vec![
+                Slip {
+                    s: 0.0,
+                    f: mat.shear.threshold(0.0),
+                };
+                corners.len()
+            ],
+            shear: mat.shear,
+            k_shear: mat.shear.k_h,
+            bend_slip: vec![[0.0; 3]; n_hinges],
+            hinge_limits,
+            bend_ratio,
             hysteresis: true,
             clamp,
             h,
@@ -947,53 +1039,14 @@ impl Cloth {
                 potential += pg.abs() + pf.abs();
             }
         }
-        for (t, hist) in self.tris.iter().zip(&self.hist) {
+        let jenk = self.hysteresis;
+        for ((t, hist), slip) in self.tris.iter().zip(&self.hist).zip(&self.slips) {
             let sh = &self.shapes[t.shape as usize];
             let p = t.nodes.map(|k| x[k as usize]);
-            let mut acc = [[0.0; 3]; 3];
-            let lin = |c: &[f64; 3]| {
-                [
-                    c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
-                    c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
-                    c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
-                ]
-            };
-            let mut et = 0.0;
-            let mut tsum = 0.0;
-            let mut add = |c: &[f64; 3], a: [f64; 3], s: f64| {
-                let sa = [s * a[0], s * a[1], s * a[2]];
-                for r in 0..3 {
-                    for d in 0..3 {
-                        acc[r][d] += c[r] * sa[d];
-                    }
-                }
-            };
-            // Warp and weft: the tensile laws, with their unloading history.
-            for (((c, law), un), h) in sh.coef[..2]
-                .iter()
-                .zip(&self.laws)
-                .zip(&self.unload)
-                .zip(hist)
-            {
-                let a = lin(c);
-                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-                let (tension, energy) = tensile_eval(law, un, h, len - 1.0);
-                et += energy;
-                tsum += tension.abs();
-                add(c, a, sh.area * tension / len);
-            }
-            // Diagonals: linear springs of stiffness k_d = 2G.
-            let kd = sh.w[2] / sh.area;
-            for c in &sh.coef[2..4] {
-                let a = lin(c);
-                let len = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
-                let strain = len - 1.0;
-                et += 0.5 * kd * strain * strain;
-                tsum += (kd * strain).abs();
-                add(c, a, sh.area * kd * strain / len);
-            }
-            e += sh.area * et;
-            tension_area += sh.area * tsum;
+            let shear = jenk.then_some((slip, self.k_shear));
+            let (et, ta, acc) = tri_kernel(sh, p, &self.laws, &self.unload, hist, shear);
+            e += et;
+            tension_area += ta;
             for (&fi, a) in t.free.iter().zip(&acc) {
                 if fi != FIXED {
                     let o = 3 * fi as usize;
@@ -1005,16 +1058,12 @@ impl Cloth {
                 }
             }
         }
-        for hg in &self.hinges {
+        for (hg, slip) in self.hinges.iter().zip(&self.bend_slip) {
             let c = &self.hinge_shapes[hg.shape as usize];
-            let mut v = [0.0; 3];
-            for k in 0..4 {
-                let p = x[hg.nodes[k] as usize];
-                for d in 0..3 {
-                    v[d] += c[k] * p[d];
-                }
-            }
-            e += 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            let p = hg.nodes.map(|k| x[k as usize]);
+            let bend = jenk.then(|| (slip, self.hinge_limits[hg.shape as usize], self.bend_ratio));
+            let (eh, v) = hinge_kernel(c, p, bend);
+            e += eh;
             for (&m, &ck) in hg.free.iter().zip(c) {
                 if m != FIXED {
                     let o = 3 * m as usize;
@@ -1085,20 +1134,34 @@ impl Cloth {
         }
     }
 
-    /// Record the largest tensile strain each term has reached (after a step).
+    /// After a step: record the largest tensile strain each term has reached, let the
+    /// Jenkins elements slip (the return map of the step's incremental potential) and
+    /// freeze the shear thresholds `h(|γ|)` for the next step; a bending slip is then
+    /// projected on the hinge's current normal, so it turns with the cloth.
     fn update_history(&mut self) {
-        for (t, h) in self.tris.iter().zip(self.hist.iter_mut()) {
+        let x = &self.x;
+        let mut changed = false;
+        for ((t, h), slip) in self
+            .tris
+            .iter()
+            .zip(self.hist.iter_mut())
+            .zip(&mut self.slips)
+        {
             let sh = &self.shapes[t.shape as usize];
-            for term in 0..2 {
+            let mut len = [0.0; 4];
+            for (term, l) in len.iter_mut().enumerate() {
                 let c = sh.coef[term];
                 let mut a = [0.0; 3];
                 for k in 0..3 {
-                    let p = self.x[t.nodes[k] as usize];
+                    let p = x[t.nodes[k] as usize];
                     for d in 0..3 {
                         a[d] += c[k] * p[d];
                     }
                 }
-                let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
+                *l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            }
+            for term in 0..2 {
+                let strain = len[term] - 1.0;
                 if strain > h[term].e_r {
                     let (t_r, w_r) = self.laws[term].exact(strain);
                     h[term] = History {
@@ -1108,16 +1171,70 @@ impl Cloth {
                     };
                 }
             }
+            let gamma = len[2] - len[3];
+            let u = gamma - slip.s;
+            if self.k_shear * u.abs() > slip.f {
+                slip.s = gamma - (slip.f / self.k_shear).copysign(u);
+                changed = true;
+            }
+            let f = self.shear.threshold(gamma);
+            changed |= f != slip.f;
+            slip.f = f;
+        }
+        for (hg, s) in self.hinges.iter().zip(&mut self.bend_slip) {
+            let c = &self.hinge_shapes[hg.shape as usize];
+            let r = self.hinge_limits[hg.shape as usize];
+            let p = hg.nodes.map(|k| x[k as usize]);
+            let mut v = [0.0; 3];
+            for k in 0..4 {
+                for d in 0..3 {
+                    v[d] += c[k] * p[k][d];
+                }
+            }
+            let u = [v[0] - s[0], v[1] - s[1], v[2] - s[2]];
+            let q = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+            let before = *s;
+            if q > r {
+                for d in 0..3 {
+                    s[d] = v[d] - r * u[d] / q;
+                }
+            }
+            // The hinge's normal: its edge crossed with the line between the opposite nodes.
+            let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            let (e, o) = (sub(p[1], p[0]), sub(p[2], p[3]));
+            let nrm = [
+                e[1] * o[2] - e[2] * o[1],
+                e[2] * o[0] - e[0] * o[2],
+                e[0] * o[1] - e[1] * o[0],
+            ];
+            let nn = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
+            if nn > 0.0 {
+                let along = (s[0] * nrm[0] + s[1] * nrm[1] + s[2] * nrm[2]) / (nn * nn);
+                *s = nrm.map(|c| along * c);
+            }
+            let moved = (0..3).map(|d| (s[d] - before[d]).abs()).fold(0.0, f64::max);
+            changed |= moved > 1e-12 * (r + before.iter().map(|c| c.abs()).sum::<f64>());
+        }
+        if changed {
+            // The potential moved under the carried objective and gradient (a slip shifts
+            // the element's potential; a new threshold or slip direction, its force).
+            self.work.eval_dynamic = false;
         }
     }
 
-    /// Switch the tensile unloading loss RT in the dynamics on (the default) or off. Off
-    /// forgets the loading history: the cloth then follows the loading curves both ways.
+    /// Switch hysteresis in the dynamics on (the default) or off: the tensile unloading
+    /// loss RT, the shear Jenkins elements (2HG, 2HG5) and the bending ones (2HB). Off
+    /// forgets the history: the cloth is then elastic, on the loading curves both ways.
     pub fn set_hysteresis(&mut self, on: bool) {
         self.hysteresis = on;
         if !on {
             self.hist.iter_mut().for_each(|h| *h = Default::default());
+            let f = self.shear.threshold(0.0);
+            self.slips.iter_mut().for_each(|s| *s = Slip { s: 0.0, f });
+            self.bend_slip.iter_mut().for_each(|s| *s = [0.0; 3]);
         }
+        // The carried objective was of the other potential.
+        self.work.eval_dynamic = false;
     }
 
     /// Record the loading history at the current state (what `step` does after each step),
@@ -1189,6 +1306,37 @@ impl Cloth {
                     } else {
                         0.5 * (sh.w[term] / sh.area) * strain * strain
                     };
+            }
+            if self.hysteresis {
+                // The shear element's spring (its slider's work is dissipated).
+                let len = |c: &[f64; 3]| {
+                    let mut a = [0.0; 3];
+                    for k in 0..3 {
+                        for d in 0..3 {
+                            a[d] += c[k] * x[t.nodes[k] as usize][d];
+                        }
+                    }
+                    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+                };
+                let slip = &self.slips[ti];
+                let u = (len(&sh.coef[2]) - len(&sh.coef[3]) - slip.s).abs();
+                let u = u.min(slip.f / self.k_shear);
+                e += sh.area * 0.5 * self.k_shear * u * u;
+            }
+        }
+        if self.hysteresis {
+            for (hg, s) in self.hinges.iter().zip(&self.bend_slip) {
+                let c = &self.hinge_shapes[hg.shape as usize];
+                let mut u = [-s[0], -s[1], -s[2]];
+                for k in 0..4 {
+                    for d in 0..3 {
+                        u[d] += c[k] * x[hg.nodes[k] as usize][d];
+                    }
+                }
+                let q = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+                    .sqrt()
+                    .min(self.hinge_limits[hg.shape as usize]);
+                e += 0.5 * self.bend_ratio * q * q;
             }
         }
         e + self
@@ -1502,6 +1650,49 @@ impl Cloth {
         Ok(())
     }
 
+    /// The force the cloth exerts on each held node (stand clamps and constraints), N: minus
+    /// the gradient of its elastic and hysteretic potential there, without gravity or
+    /// external loads. In a static equilibrium these are the reactions that hold the cloth;
+    /// their virtual work along a motion of the held nodes is the work of the test machine
+    /// in the mesh KES-F tests, and at a pinched region the force on the fingers.
+    pub fn held_forces(&self) -> Vec<(usize, [f64; 3])> {
+        let x = &self.x;
+        let mut f = vec![[0.0; 3]; x.len()];
+        let jenk = self.hysteresis;
+        for ((t, hist), slip) in self.tris.iter().zip(&self.hist).zip(&self.slips) {
+            if t.free.iter().all(|&m| m != FIXED) {
+                continue;
+            }
+            let sh = &self.shapes[t.shape as usize];
+            let p = t.nodes.map(|k| x[k as usize]);
+            let shear = jenk.then_some((slip, self.k_shear));
+            let (_, _, acc) = tri_kernel(sh, p, &self.laws, &self.unload, hist, shear);
+            for (&k, a) in t.nodes.iter().zip(&acc) {
+                for d in 0..3 {
+                    f[k as usize][d] -= a[d];
+                }
+            }
+        }
+        for (hg, slip) in self.hinges.iter().zip(&self.bend_slip) {
+            if hg.free.iter().all(|&m| m != FIXED) {
+                continue;
+            }
+            let c = &self.hinge_shapes[hg.shape as usize];
+            let p = hg.nodes.map(|k| x[k as usize]);
+            let bend = jenk.then(|| (slip, self.hinge_limits[hg.shape as usize], self.bend_ratio));
+            let (_, g) = hinge_kernel(c, p, bend);
+            for (&k, &ck) in hg.nodes.iter().zip(c) {
+                for d in 0..3 {
+                    f[k as usize][d] -= ck * g[d];
+                }
+            }
+        }
+        (0..x.len())
+            .filter(|&k| self.fixed[k])
+            .map(|k| (k, f[k]))
+            .collect()
+    }
+
     /// Positions and velocities of a region's nodes.
     pub fn region_state(&self, nodes: &[usize]) -> Vec<([f64; 3], [f64; 3])> {
         nodes
@@ -1566,6 +1757,9 @@ impl Cloth {
             + self.free.len() * std::mem::size_of::<usize>()
             + self.tris.len() * std::mem::size_of::<Tri>()
             + self.hinges.len() * std::mem::size_of::<Hinge>()
+            + self.hist.len() * std::mem::size_of::<[History; 2]>()
+            + self.slips.len() * std::mem::size_of::<Slip>()
+            + self.bend_slip.len() * std::mem::size_of::<[f64; 3]>()
             + self.laws.iter().map(|l| l.power.bytes()).sum::<usize>()
             + self.unload.iter().map(|u| u.power.bytes()).sum::<usize>()
             + self.system.bytes()
@@ -1577,6 +1771,104 @@ impl Cloth {
     pub fn factor_nnz(&self) -> usize {
         self.system.values.len()
     }
+}
+
+/// One triangle's energy, `area · Σ|T|` (for the rounding floor) and gradient with
+/// respect to its three nodes. Warp and weft follow the tensile laws with their unloading
+/// history; the two diagonals are linear springs of stiffness `k_d = 2G`; with `shear`
+/// (the slip state and the stick stiffness `k_h`), the Jenkins element of 2HG/2HG5 acts on
+/// the shear angle `γ = |d₊| − |d₋|` (`sin φ` to second order for a shear φ), whose force
+/// `F_h` adds `± F_h/|d±|` to the diagonals' `T/|d|`. Each term contributes
+/// `A_tᵀ (area · T(|a|)/|a|) a`, which is `w A_tᵀ (a − p)` with the projective-dynamics
+/// projection `p`.
+#[inline(always)]
+fn tri_kernel(
+    sh: &Shape,
+    p: [[f64; 3]; 3],
+    laws: &[Law; 2],
+    unload: &[Unload; 2],
+    hist: &[History; 2],
+    shear: Option<(&Slip, f64)>,
+) -> (f64, f64, [[f64; 3]; 3]) {
+    let mut acc = [[0.0; 3]; 3];
+    let lin = |c: &[f64; 3]| {
+        [
+            c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
+            c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
+            c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
+        ]
+    };
+    let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
+    let mut et = 0.0;
+    let mut tsum = 0.0;
+    let mut add = |c: &[f64; 3], a: [f64; 3], s: f64| {
+        let sa = [s * a[0], s * a[1], s * a[2]];
+        for r in 0..3 {
+            for d in 0..3 {
+                acc[r][d] += c[r] * sa[d];
+            }
+        }
+    };
+    for (((c, law), un), h) in sh.coef[..2].iter().zip(laws).zip(unload).zip(hist) {
+        let a = lin(c);
+        let len = norm(a);
+        let (tension, energy) = tensile_eval(law, un, h, len - 1.0);
+        et += energy;
+        tsum += tension.abs();
+        add(c, a, sh.area * tension / len);
+    }
+    let kd = sh.w[2] / sh.area;
+    let (ap, am) = (lin(&sh.coef[2]), lin(&sh.coef[3]));
+    let (lp, lm) = (norm(ap), norm(am));
+    let (sp, sm) = (lp - 1.0, lm - 1.0);
+    et += 0.5 * kd * (sp * sp + sm * sm);
+    tsum += kd * (sp.abs() + sm.abs());
+    let fh = match shear {
+        Some((slip, k)) => {
+            let (f, ej) = jenkins(lp - lm - slip.s, k, slip.f);
+            et += ej;
+            tsum += f.abs();
+            f
+        }
+        None => 0.0,
+    };
+    add(&sh.coef[2], ap, sh.area * (kd * sp + fh) / lp);
+    add(&sh.coef[3], am, sh.area * (kd * sm - fh) / lm);
+    (sh.area * et, sh.area * tsum, acc)
+}
+
+/// One hinge's energy and its vector `g`, the gradient with respect to node `k` being
+/// `c_k g`: the quadratic bending energy `½|v|²`, `v = Σ c_k x_k`, and with `bend` (the
+/// slip vector `s`, the threshold `r` and the stick ratio `ρ = k_h/B`) the Jenkins element
+/// of 2HB, `ρ·[½|v − s|²]` while `|v − s| ≤ r`, `ρ·[r|v − s| − r²/2]` beyond.
+#[inline(always)]
+fn hinge_kernel(
+    c: &[f64; 4],
+    p: [[f64; 3]; 4],
+    bend: Option<(&[f64; 3], f64, f64)>,
+) -> (f64, [f64; 3]) {
+    let mut v = [0.0; 3];
+    for k in 0..4 {
+        for d in 0..3 {
+            v[d] += c[k] * p[k][d];
+        }
+    }
+    let mut e = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if let Some((s, r, rho)) = bend {
+        let u = [v[0] - s[0], v[1] - s[1], v[2] - s[2]];
+        let q = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let scale = if q <= r {
+            e += 0.5 * rho * q * q;
+            rho
+        } else {
+            e += rho * (r * q - 0.5 * r * r);
+            rho * r / q
+        };
+        for d in 0..3 {
+            v[d] += scale * u[d];
+        }
+    }
+    (e, v)
 }
 
 /// Energy `½ |Σ c_k x_k|²` of one hinge.
@@ -1694,6 +1986,41 @@ mod tests {
             p[2] = -0.01 * (15.0 * u).sin() * (11.0 * v).cos() + 1e-4 * k as f64 % 3.0;
         }
         c.set_force(20, [0.01, -0.02, 0.03]).expect("force");
+        // Jenkins elements both sticking and slipping: slips that put some within their
+        // stick range and most beyond it.
+        let (k, mut stick) = (c.k_shear, [0usize; 2]);
+        for (i, t) in c.tris.clone().iter().enumerate() {
+            let sh = c.shapes[t.shape as usize];
+            let len = |term: usize| {
+                let mut a = [0.0; 3];
+                for j in 0..3 {
+                    for d in 0..3 {
+                        a[d] += sh.coef[term][j] * c.x[t.nodes[j] as usize][d];
+                    }
+                }
+                (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+            };
+            let gamma = len(2) - len(3);
+            let f = c.slips[i].f;
+            let s = gamma - (f / k) * [0.3, 3.0, -2.0][i % 3];
+            c.slips[i].s = s;
+            stick[0] += usize::from(k * (gamma - s).abs() <= f);
+        }
+        for (i, hg) in c.hinges.clone().iter().enumerate() {
+            let r = c.hinge_limits[hg.shape as usize];
+            let (_, v) = hinge_kernel(
+                &c.hinge_shapes[hg.shape as usize],
+                hg.nodes.map(|k| c.x[k as usize]),
+                None,
+            );
+            let f = [0.5, 4.0, -3.0][i % 3];
+            c.bend_slip[i] = [v[0] - 0.3 * r, v[1] + 0.2 * r, v[2] - f * r];
+            stick[1] += usize::from(i % 3 == 0);
+        }
+        assert!(
+            stick[0] > 0 && stick[1] > 0,
+            "no sticking element: {stick:?}"
+        );
         for dynamic in [false, true] {
             c.work.y.iter_mut().zip(&c.x).for_each(|(y, p)| {
                 *y = [p[0] + 1e-3, p[1], p[2] - 2e-3];
@@ -1712,11 +2039,34 @@ mod tests {
                     c.x[k][d] = x0;
                     let fd = (ep - em) / (2.0 * h);
                     let g = grad[3 * fi + d];
+                    // The truncation error plus the rounding of the two objectives.
+                    let tol = 1e-5 * g.abs().max(1e-4) + 8.0 * f64::EPSILON * ep.abs() / h;
                     assert!(
-                        (fd - g).abs() <= 1e-5 * g.abs().max(1e-4),
+                        (fd - g).abs() <= tol,
                         "node {k} dim {d} (dynamic {dynamic}): finite difference {fd} vs gradient {g}"
                     );
                 }
+            }
+        }
+        // The forces on the held nodes are minus the same potential's gradient there.
+        let held = c.held_forces();
+        assert!(!held.is_empty());
+        for &(k, f) in held.iter().step_by(2) {
+            for d in 0..3 {
+                let h = 1e-10;
+                let x0 = c.x[k][d];
+                c.x[k][d] = x0 + h;
+                let ep = c.local(false);
+                c.x[k][d] = x0 - h;
+                let em = c.local(false);
+                c.x[k][d] = x0;
+                let fd = -(ep - em) / (2.0 * h);
+                let tol = 1e-5 * f[d].abs().max(1e-4) + 8.0 * f64::EPSILON * ep.abs() / h;
+                assert!(
+                    (fd - f[d]).abs() <= tol,
+                    "held node {k} dim {d}: finite difference {fd} vs force {}",
+                    f[d]
+                );
             }
         }
     }

@@ -29,6 +29,14 @@ use serde::Serialize;
 /// Linear share of the tensile law (keeps a non-zero stiffness at rest).
 pub const ALPHA: f64 = 0.02;
 
+/// Stiffness of a Jenkins element's spring (its stick stiffness) over the rigidity in
+/// parallel (G for shear, B for bending). KES-F does not measure it: the loop widths are
+/// read 8.5° (shear) and 3.5 cm⁻¹ (bending) after the reversal, where the element has long
+/// slipped, as long as its stick range `2h/k` is small against them. At 10 it is 0.2° and
+/// 0.1 cm⁻¹ for a typical woven fabric (royal-target). A larger ratio sharpens the
+/// corners of the loop but stiffens the large-scale model's system matrix by as much.
+pub const STICK: f64 = 10.0;
+
 /// Tensile law of one direction.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Tensile {
@@ -127,7 +135,7 @@ impl Shear {
             g: gs,
             h_05: gf_per_cm_to_n_per_m(hg) / 2.0,
             h_5: gf_per_cm_to_n_per_m(hg5) / 2.0,
-            k_h: 200.0 * gs,
+            k_h: STICK * gs,
         }
     }
 
@@ -162,7 +170,7 @@ impl Bending {
         Bending {
             b: bs,
             h: gf_cm_per_cm_to_n_m_per_m(hb) / 2.0,
-            k_h: 200.0 * bs,
+            k_h: STICK * bs,
         }
     }
 

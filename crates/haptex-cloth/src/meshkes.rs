@@ -8,12 +8,25 @@
 //!   loading history (the LSM's unloading loss RT). EMT is the mean strain of the pulled
 //!   edge at 500 gf/cm, WT the work `∫T dε` of the loading curve, LT = WT/(500·EMT/2),
 //!   RT the recovered work over WT (KES units).
+//! - Shear and pure bending: a square sample with its whole boundary held on a
+//!   homogeneous deformation — pure shear by an angle φ (warp and weft keep their length
+//!   and close by φ; 5 cm sample) or a cylinder of curvature κ (1 cm in the bending
+//!   direction, the KES-FB2 gauge; two node lines held at each end, as clamps) — cycled 0 → +a → −a → +a (±8°, ±2.5 cm⁻¹) in static
+//!   solves whose states enter the history (the shear and bending Jenkins elements slip).
+//!   The interior nodes are free. The force per width is the virtual work of the held
+//!   nodes' reactions along the deformation, `τ = Σ f_k·∂x_k/∂φ / A`
+//!   (`M = Σ f_k·∂x_k/∂κ / A`); G, 2HG, 2HG5, B and 2HB are read from the loops as in
+//!   [`crate::kes`], against the mean of warp and weft (the LSM has one shear angle and
+//!   isotropic hinges).
 //! - Peirce cantilever: a cloth clamped along one edge (two lines of nodes held) droops
 //!   under its weight; the overhang whose tip line (clamp to the middle of the free edge)
 //!   droops 41.5° is found
 //!   by bisection, and the bending length is half of it. The LSM's bending is isotropic
 //!   (its hinges are calibrated to the mean of warp and weft B), so the reference is
-//!   `(B̄/W)^{1/3}` with `B̄` that mean.
+//!   `(B̄/W)^{1/3}` with `B̄` that mean. Peirce's relation is elastic, so this test runs
+//!   without hysteresis: with the 2HB friction couple a cantilever loaded from flat holds
+//!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
+//!   on how the strip was pushed over the edge.
 
 use crate::kes::{Curve, Recovered};
 use crate::lsm::{Clamp, Cloth};
@@ -29,6 +42,9 @@ pub type MeshReport = (Vec<(String, Recovered)>, Vec<Curve>);
 /// Recovered `[EMT %, LT, WT gf·cm/cm², RT %]` and the curve, loading then unloading
 /// (strain %, tension gf/cm).
 pub type TensileResult = ([f64; 4], Vec<(f64, f64)>);
+
+/// Parameters read from a hysteresis loop and the loop's curve.
+pub type LoopResult<const K: usize> = ([f64; K], Vec<(f64, f64)>);
 
 /// Tension steps of the tensile test.
 const STEPS: usize = 25;
@@ -92,6 +108,121 @@ pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, Stri
     ))
 }
 
+/// A homogeneous deformation of the plane with one parameter (`p`) and its derivative in `p`.
+type Map = dyn Fn([f64; 3], f64) -> [f64; 3];
+
+/// Cycle a square sample (side `side`, `n×n`, its boundary held on `map(X, p)`) through
+/// `0 → +a → −a → +a` in `steps` increments per `a`, each a static solve entering the
+/// history, and return the loops' (down, up) branches of the generalised force per area
+/// `Σ f_k·∂x_k/∂p / area`.
+fn boundary_cycle(
+    m: &Material,
+    n: usize,
+    side: f64,
+    area: f64,
+    map: &Map,
+    a: f64,
+    steps: usize,
+) -> Result<(crate::kes::Branch, crate::kes::Branch), String> {
+    let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
+    c.set_gravity(0.0)?;
+    // The ends across x hold two node lines each, as clamps: one line is a pin for the
+    // hinges, and a pinned strip relaxes into an elastica instead of the imposed cylinder.
+    let second: Vec<(usize, [f64; 3])> = (0..n)
+        .flat_map(|j| [c.node(1, j), c.node(n - 2, j)])
+        .flatten()
+        .map(|k| (k, c.x[k]))
+        .collect();
+    c.set_constraints(&second)?;
+    let rest = c.x.clone();
+    let held: Vec<usize> = c.held_forces().iter().map(|&(k, _)| k).collect();
+    let dp = 1e-6 * a;
+    let mut err: Option<String> = None;
+    let mut force = |p: f64| -> f64 {
+        if err.is_some() {
+            return f64::NAN;
+        }
+        let moved: Vec<(usize, [f64; 3])> = held.iter().map(|&k| (k, map(rest[k], p))).collect();
+        let run = |c: &mut Cloth| -> Result<f64, String> {
+            c.move_held(&moved)?;
+            c.solve_static(1e-10 * side, 200_000)?;
+            c.commit_history();
+            // The machine's force on the sample is minus the sample's on the held nodes.
+            Ok(c.held_forces()
+                .iter()
+                .map(|&(k, f)| {
+                    let (xp, xm) = (map(rest[k], p + dp), map(rest[k], p - dp));
+                    -(0..3)
+                        .map(|d| f[d] * (xp[d] - xm[d]) / (2.0 * dp))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                / area)
+        };
+        run(&mut c).unwrap_or_else(|e| {
+            err = Some(format!("at {p}: {e}"));
+            f64::NAN
+        })
+    };
+    let loops = crate::kes::cycle(a, steps, &mut force);
+    match err {
+        Some(e) => Err(e),
+        None => Ok(loops),
+    }
+}
+
+/// The shear test on the mesh: `[G gf/(cm·deg), 2HG, 2HG5 gf/cm]` and the curve (deg, gf/cm).
+pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, String> {
+    // Pure shear: e_u and e_v turn towards each other by φ/2 each.
+    let map = |x: [f64; 3], phi: f64| {
+        let (s, c) = (0.5 * phi).sin_cos();
+        [x[0] * c + x[1] * s, x[0] * s + x[1] * c, 0.0]
+    };
+    let side = 0.05;
+    let (down, up) = boundary_cycle(m, n, side, side * side, &map, 8f64.to_radians(), 160)?;
+    let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        b.iter()
+            .map(|&(phi, t)| (phi.to_degrees(), t / gf_per_cm_to_n_per_m(1.0)))
+            .collect()
+    };
+    let (dk, uk) = (k(&down), k(&up));
+    let (g, w05, w5) = crate::kes::read_loop(&dk, &uk, 0.5, 5.0, 0.5, 5.0);
+    let mut curve = dk;
+    curve.extend(uk);
+    Ok(([g, w05, w5], curve))
+}
+
+/// The pure bending test on the mesh: `[B gf·cm²/cm, 2HB gf·cm/cm]` and the curve
+/// (1/cm, gf·cm/cm).
+pub fn bending(m: &Material, n: usize) -> Result<LoopResult<2>, String> {
+    let side = 0.01;
+    // A cylinder about the sample's mid-line x = side/2, bending along x (warp).
+    let map = move |x: [f64; 3], kappa: f64| {
+        let u = x[0] - 0.5 * side;
+        if kappa.abs() < 1e-12 {
+            return x;
+        }
+        let (s, c) = (kappa * u).sin_cos();
+        [0.5 * side + s / kappa, x[1], (1.0 - c) / kappa]
+    };
+    // The clamps are the node-line pairs at each end, whose directions lie at x = dx/2
+    // and side − dx/2: they turn against each other by θ = κ (side − dx), and the moment
+    // per width is the work per θ per width, M = (∂W/∂κ) / ((side − dx)·side).
+    let dx = side / (n - 1) as f64;
+    let area = (side - dx) * side;
+    let (down, up) = boundary_cycle(m, n, side, area, &map, per_cm_to_per_m(2.5), 100)?;
+    let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        b.iter()
+            .map(|&(kappa, mm)| (kappa / 100.0, mm / gf_cm_per_cm_to_n_m_per_m(1.0)))
+            .collect()
+    };
+    let (dk, uk) = (k(&down), k(&up));
+    let (b, w1, _) = crate::kes::read_loop(&dk, &uk, 0.5, 1.5, 1.0, 1.0);
+    let mut curve = dk;
+    curve.extend(uk);
+    Ok(([b, w1], curve))
+}
+
 /// Droop (radians) of the tip line of a cloth with an overhang `l` beyond its clamp. The
 /// clamp holds two lines of nodes (one line alone is a hinge for the bending hinges), so
 /// the mesh is `l` plus one cell long.
@@ -99,6 +230,8 @@ pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, String> {
     let dx = l / (n - 2) as f64;
     let side = l + dx;
     let mut c = Cloth::new(m, n, side, Clamp::OneEdge, 0.04)?;
+    // Peirce's relation is elastic (see the module notes).
+    c.set_hysteresis(false);
     let second: Vec<(usize, [f64; 3])> = (0..n)
         .filter_map(|j| c.node(1, j))
         .map(|k| (k, c.x[k]))
@@ -159,6 +292,26 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
             points: c,
         });
     }
+    let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
+    let ([g, hg, hg5], c) = shear(&m, n)?;
+    params.push(("mesh.G".into(), rec(mean("G"), g)));
+    params.push(("mesh.2HG".into(), rec(mean("2HG"), hg)));
+    params.push(("mesh.2HG5".into(), rec(mean("2HG5"), hg5)));
+    curves.push(Curve {
+        name: "mesh shear".into(),
+        x: "shear angle (deg)".into(),
+        y: "shear force (gf/cm)".into(),
+        points: c,
+    });
+    let ([b, hb], c) = bending(&m, n)?;
+    params.push(("mesh.B".into(), rec(mean("B"), b)));
+    params.push(("mesh.2HB".into(), rec(mean("2HB"), hb)));
+    curves.push(Curve {
+        name: "mesh bending".into(),
+        x: "curvature (1/cm)".into(),
+        y: "moment (gf·cm/cm)".into(),
+        points: c,
+    });
     let c_m = bending_length(&m, n)?;
     let b_mean = 0.5 * (f.warp("B") + f.weft("B"));
     let c_kes = (b_mean / (f.value("W") * 1e-3)).cbrt();

@@ -161,7 +161,8 @@ fn csv_import_round_trips_and_rejects_gaps() {
 
 #[test]
 fn mesh_kes_tests_recover_the_input() {
-    // The LSM's mesh against the KES-F values: tensile within 5 %; the Peirce bending
+    // The LSM's mesh against the KES-F values: tensile within 5 %, shear (G, 2HG, 2HG5)
+    // and pure bending (B, 2HB) within 10 %; the Peirce bending
     // length on the mesh approaches (B̄/W)^(1/3) under refinement and is within 10 % at
     // 21² (the material-level test above holds the elastica within 10 % too).
     let lib = Library::embedded().expect("lib");
@@ -172,8 +173,14 @@ fn mesh_kes_tests_recover_the_input() {
             if k.contains("bending_length") {
                 continue;
             }
+            // The tolerances: tensile 5 %, shear and bending 10 %.
+            let tol = if k.contains("mesh.G") || k.contains("mesh.2H") || k.contains("mesh.B") {
+                0.10
+            } else {
+                0.05
+            };
             assert!(
-                r.rel_err.abs() < 0.05,
+                r.rel_err.abs() < tol,
                 "{name} {k}: measured {} recovered {} ({:+.2} %)",
                 r.measured,
                 r.recovered,

@@ -15,9 +15,14 @@
 //! **Integrator: implicit Euler, solved by L-BFGS on the projective-dynamics matrix.**
 //! Each step minimises `Φ(x) = ‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² (g + f/m)`.
 //! Projective dynamics (Bouaziz et al. 2014) writes every term as a weighted distance to a
-//! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA + Q` constant: factored
+//! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA` constant: factored
 //! once (faer's sparse Cholesky, free nodes in nested-dissection order) and reused by
-//! every step. Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned
+//! every step. The bending matrix `Q` is left out of `H₀`: on a wave of number k it adds
+//! `B k²` against the tensile `k_t` that `H₀` counts in every direction (4 % of it for
+//! royal-target at the shortest wave of a 128² mesh, 180 against 4 100 N/m, and far less
+//! on longer waves), while its stencil, which couples
+//! nodes two lines apart, would triple the factor (128²: 1 798 554 against 526 823
+//! entries; the accuracy per iteration count is the same to three digits). Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned
 //! by `H₀`; plain, it converges very slowly for a sagging cloth, because `H₀` counts the full
 //! tensile stiffness in every direction while across the cloth the true stiffness is only
 //! the small membrane tension. We therefore use `H₀` as the initial Hessian of L-BFGS
@@ -185,8 +190,8 @@ impl Factor {
 }
 
 /// Free nodes of an `n×n` grid in nested-dissection order: split the box across its longer
-/// side by a separator two grid lines wide (the bending stencil couples nodes two lines
-/// apart), order each half recursively, then the separator. For a 2-D grid this keeps the
+/// side by a separator one grid line wide (`H₀`'s stencil, the triangles', couples only
+/// nodes of adjacent lines), order each half recursively, then the separator. For a 2-D grid this keeps the
 /// Cholesky fill at O(N log N) (George 1973), well below minimum-degree orderings.
 fn nested_dissection(n: usize, fixed: &[bool]) -> Vec<usize> {
     fn rec(n: usize, fixed: &[bool], i: (usize, usize), j: (usize, usize), out: &mut Vec<usize>) {
@@ -206,15 +211,15 @@ fn nested_dissection(n: usize, fixed: &[bool]) -> Vec<usize> {
             return;
         }
         if wi >= wj {
-            let m = i.0 + wi / 2 - 1;
+            let m = i.0 + wi / 2;
             rec(n, fixed, (i.0, m), j, out);
-            rec(n, fixed, (m + 2, i.1), j, out);
-            push(out, (m, m + 2), j);
+            rec(n, fixed, (m + 1, i.1), j, out);
+            push(out, (m, m + 1), j);
         } else {
-            let m = j.0 + wj / 2 - 1;
+            let m = j.0 + wj / 2;
             rec(n, fixed, i, (j.0, m), out);
-            rec(n, fixed, i, (m + 2, j.1), out);
-            push(out, i, (m, m + 2));
+            rec(n, fixed, i, (m + 1, j.1), out);
+            push(out, i, (m, m + 1));
         }
     }
     let mut out = Vec::with_capacity(n * n);
@@ -942,8 +947,8 @@ impl Cloth {
     }
 
     /// Assemble `H₀` (without the inertia term for a static solve) directly in compressed
-    /// columns, upper triangle, and factor it. The pattern comes from the triangles and
-    /// hinges, so no triplet list of all contributions is ever held.
+    /// columns, upper triangle, and factor it. The pattern comes from the triangles, so no
+    /// triplet list of all contributions is ever held.
     fn assemble(&self, inertia: bool) -> Result<Factor, String> {
         let nf = self.free.len();
         // Each contribution is visited twice: once for the pattern, once for the values.
@@ -959,14 +964,6 @@ impl Cloth {
                                 sh.w[term] * sh.coef[term][r] * sh.coef[term][c],
                             );
                         }
-                    }
-                }
-            }
-            for hg in &self.hinges {
-                let c = &self.hinge_shapes[hg.shape as usize];
-                for r in 0..4 {
-                    for s in 0..4 {
-                        f(hg.free[r], hg.free[s], c[r] * c[s]);
                     }
                 }
             }
@@ -1347,7 +1344,7 @@ impl Cloth {
     }
 
     /// Minimise the objective by L-BFGS whose initial Hessian is the constant
-    /// projective-dynamics matrix `H₀ = M/h² + Σ w AᵀA + Q` (Liu, Bouaziz & Kavan 2017): the
+    /// projective-dynamics matrix `H₀ = M/h² + Σ w AᵀA` (Liu, Bouaziz & Kavan 2017): the
     /// first iteration is exactly a projective-dynamics local–global step, and the curvature
     /// pairs of the last [`AA`] iterations correct `H₀` where it is wrong — above all across
     /// the cloth, where `H₀` counts the full tensile stiffness while a sagging cloth only

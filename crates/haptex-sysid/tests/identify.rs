@@ -124,6 +124,7 @@ fn csv_round_trip_gives_the_same_identification() {
         );
         back.push(r);
     }
+    let _ = std::fs::remove_dir_all(&dir);
     let (b, _) = identify_logs(&back, &dev, (2.0, 150.0)).expect("fit");
     for (x, y) in [
         (a.device.k_t.estimate, b.device.k_t.estimate),

@@ -10,11 +10,27 @@ fn haptex(args: &[&str]) -> std::process::Output {
         .expect("run haptex")
 }
 
-fn tmpdir(name: &str) -> std::path::PathBuf {
+/// A scratch directory removed when the test ends (also when it fails).
+struct TmpDir(std::path::PathBuf);
+
+impl std::ops::Deref for TmpDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for TmpDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn tmpdir(name: &str) -> TmpDir {
     let d = std::env::temp_dir().join(format!("haptex-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("tmp dir");
-    d
+    TmpDir(d)
 }
 
 fn get<'a>(v: &'a Value, path: &str) -> &'a Value {

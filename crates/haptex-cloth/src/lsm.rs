@@ -7,10 +7,13 @@
 //! weft vectors `a = F e_u`, `b = F e_v` of the deformation gradient `F`:
 //! tensile `A [W_u(|a|−1) + W_v(|b|−1)]` from the KES-F loading curves
 //! ([`crate::material::Tensile`]); shear by the two diagonal vectors
-//! `d± = F (e_u ± e_v)/√2`, `A G (ε₊² + ε₋²)/2` (which is `A G γ²/4·2 = A G γ²/2` for a small
-//! shear angle γ); bending by the quadratic bending model (Bergou et al. 2006), an energy
-//! `½ xᵀ Q x` with a constant matrix `Q` built from cotangent weights of each edge's two
-//! triangles and scaled so that a cylinder of curvature κ stores `B κ²/2` per area; gravity.
+//! `d± = F (e_u ± e_v)/√2`, springs of stiffness `2G`, `A G (ε₊² + ε₋²)` (which is
+//! `A G γ²/2` for a small shear angle γ, `ε± = ±γ/2`); bending by the quadratic bending
+//! model (Bergou et al. 2006), an energy `½ xᵀ Q x` with a constant matrix `Q` built from
+//! cotangent weights of each edge's two triangles; gravity. The hinges are weighted by the
+//! direction of their rest edge (across edges along y: warp; along x: weft; diagonals: the
+//! mean of the two), the two weights solved so that a cylinder of curvature κ along warp
+//! stores `B_warp κ²/2` per area and one along weft `B_weft κ²/2`.
 //!
 //! **Integrator: implicit Euler, solved by L-BFGS on the projective-dynamics matrix.**
 //! Each step minimises `Φ(x) = ‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² (g + f/m)`.
@@ -50,9 +53,9 @@
 //! and C¹, so each step stays the minimisation of a fixed potential (and implicit Euler
 //! stays dissipative); after the step the slips follow the return map. The shear threshold
 //! `h(|γ|)` (2HG/2 at 0.5° to 2HG5/2 at 5°) is frozen per step at the step's start. A
-//! hinge's element acts on `|v − s|` with the stick ratio `ρ = k_h/B̄` and a threshold
-//! `r` calibrated like the hinges (a cylinder bent past the stick range carries 2HB/2 more
-//! moment); its slip vector is projected on the hinge's normal after each step, so it turns
+//! hinge's element acts on `|v − s|` with the stick ratio `ρ = k_h/B` and a threshold
+//! `r` calibrated like the hinges (a cylinder along warp or weft bent past the stick range
+//! carries that direction's 2HB/2 more moment); its slip vector is projected on the hinge's normal after each step, so it turns
 //! with the cloth. `H₀` leaves the stick stiffness out: counting it (`2k_h` on the
 //! diagonals, `1 + ρ` on the hinges) converged more slowly, because in motion most elements
 //! slip (64², one step after five: 2.3 against 1.8 µm from the converged step after 6
@@ -784,7 +787,7 @@ impl Cloth {
         }
         let p2 = |k: usize| [rest[k][0], rest[k][1]];
         let mut hinges: Vec<Hinge> = Vec::new();
-        let mut hinge_shapes: Vec<[f64; 4]> = Vec::new();
+        let mut hinge_keys: Vec<[f64; 5]> = Vec::new();
         for (&(x0, x1), opp) in &edges {
             if opp.len() != 2 {
                 continue;
@@ -807,74 +810,98 @@ impl Cloth {
             let area = |a: [f64; 2], b: [f64; 2]| 0.5 * (a[0] * b[1] - a[1] * b[0]).abs();
             let a_sum = area(e0, e1) + area(e0, e2);
             let scale = (3.0 / a_sum).sqrt();
-            let shape = intern(&mut hinge_shapes, kv.map(|c| c * scale * dx));
+            // The class of the hinge's rest edge: along y (it bends with a curvature along x,
+            // warp), along x (weft), or diagonal (both).
+            let class = if e0[0].abs() < 1e-9 * dx {
+                0.0
+            } else if e0[1].abs() < 1e-9 * dx {
+                1.0
+            } else {
+                2.0
+            };
+            let c = kv.map(|c| c * scale * dx);
+            let shape = intern(&mut hinge_keys, [c[0], c[1], c[2], c[3], class]);
             hinges.push(Hinge {
                 nodes: [x0 as u32, x1 as u32, x2 as u32, x3 as u32],
                 free: [FIXED; 4],
                 shape,
             });
         }
-        hinge_shapes
-            .iter_mut()
-            .for_each(|s| s.iter_mut().for_each(|c| *c /= dx));
-        // Scale the hinges so a cylinder of curvature κ stores B κ²/2 per area (calibrated
-        // on this mesh, warp and weft averaged).
-        let mut cal = 0.0;
-        // Per hinge shape, the mean over the two directions of |v|/κ on the cylinder.
-        let mut sigma = vec![0.0; hinge_shapes.len()];
+        let mut hinge_shapes: Vec<[f64; 4]> = hinge_keys
+            .iter()
+            .map(|k| [k[0] / dx, k[1] / dx, k[2] / dx, k[3] / dx])
+            .collect();
+        let class: Vec<usize> = hinge_keys.iter().map(|k| k[4] as usize).collect();
+        // Calibration on the two cylinders of curvature κ = 1/L, along x (warp B) and along
+        // y (weft B). Per hinge shape, σ_d = |v|/κ on the cylinder along d (every hinge of a
+        // shape has the same). The hinges of class c are scaled by a weight a_c, so the
+        // cylinder along d stores ½ κ² Σ_c a_c S_dc with S_dc = Σ_{h ∈ c} σ_{h,d}²; it must
+        // store ½ B_d κ² per area of the n − 2 interior hinge lines, each a strip dx wide
+        // (the boundary edges carry no hinge). Two equations, with the diagonal class
+        // between the other two, a₂ = (a₀ + a₁)/2.
+        let kappa = 1.0 / side;
+        let inner = (side - dx) * side;
+        let mut sigma = vec![[0.0f64; 2]; hinge_shapes.len()];
         for dir in 0..2 {
-            let kappa = 1.0 / side;
             let pos: Vec<[f64; 3]> = rest
                 .iter()
                 .map(|p| {
-                    let s = if dir == 0 { p[0] } else { p[1] };
-                    let th = kappa * s;
+                    let th = kappa * p[dir];
                     let (u, z) = (th.sin() / kappa, (1.0 - th.cos()) / kappa);
                     if dir == 0 { [u, p[1], z] } else { [p[0], u, z] }
                 })
                 .collect();
-            let e: f64 = hinges
-                .iter()
-                .map(|hg| hinge_energy(hg, &hinge_shapes, &pos))
-                .sum();
             for hg in &hinges {
-                sigma[hg.shape as usize] +=
-                    0.5 * (2.0 * hinge_energy(hg, &hinge_shapes, &pos)).sqrt() / kappa;
+                sigma[hg.shape as usize][dir] =
+                    (2.0 * hinge_energy(hg, &hinge_shapes, &pos)).sqrt() / kappa;
             }
-            let b = if dir == 0 {
-                mat.bending_warp.b
-            } else {
-                mat.bending_weft.b
-            };
-            // The n − 2 interior lines of hinges across the bending direction each stand for
-            // a strip dx wide: the edges on the boundary carry no hinge.
-            let inner = (side - dx) * side;
-            cal += 0.5 * (0.5 * b * kappa * kappa * inner) / e.max(1e-300);
         }
-        let root = cal.sqrt();
-        hinge_shapes
-            .iter_mut()
-            .for_each(|s| s.iter_mut().for_each(|c| *c *= root));
-        // The bending Jenkins elements: stick stiffness ρ times the hinge's own, and a
-        // threshold r = c·σ̄ per hinge (σ̄ its mean |v|/κ on the calibration cylinders), with
-        // c set so a cylinder bent past the stick range carries the moment 2HB/2 on top of
-        // Bκ, warp and weft averaged: Σ ρ r σ̄ = (2HB/2)·(inner area).
+        // Σ_h w_h x_{h,d} over the classes, as the 2×2 system for (a₀, a₁) with a₂ their mean,
+        // solved for the right-hand sides; a weight that would come out negative (a fabric
+        // far stiffer one way than the mesh's diagonals allow) is held at a small positive
+        // value, and the mesh test then shows the error.
+        let solve_classes = |x: &dyn Fn(usize, usize) -> f64, rhs: [f64; 2]| -> [f64; 3] {
+            let mut m = [[0.0f64; 3]; 2];
+            for hg in &hinges {
+                let sh = hg.shape as usize;
+                for d in 0..2 {
+                    m[d][class[sh]] += x(sh, d);
+                }
+            }
+            let a = [
+                [m[0][0] + 0.5 * m[0][2], m[0][1] + 0.5 * m[0][2]],
+                [m[1][0] + 0.5 * m[1][2], m[1][1] + 0.5 * m[1][2]],
+            ];
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            let w0 = (rhs[0] * a[1][1] - a[0][1] * rhs[1]) / det;
+            let w1 = (a[0][0] * rhs[1] - a[1][0] * rhs[0]) / det;
+            let floor = 1e-3 * w0.abs().max(w1.abs());
+            let (w0, w1) = (w0.max(floor), w1.max(floor));
+            [w0, w1, 0.5 * (w0 + w1)]
+        };
         let (bw, bf) = (&mat.bending_warp, &mat.bending_weft);
+        let weights = solve_classes(&|sh, d| sigma[sh][d].powi(2), [bw.b * inner, bf.b * inner]);
+        for (s, &c) in hinge_shapes.iter_mut().zip(&class) {
+            let root = weights[c].sqrt();
+            s.iter_mut().for_each(|x| *x *= root);
+        }
+        for (sg, &c) in sigma.iter_mut().zip(&class) {
+            let root = weights[c].sqrt();
+            sg.iter_mut().for_each(|x| *x *= root);
+        }
+        // The bending Jenkins elements: stick stiffness ρ times the hinge's own (ρ = k_h/B,
+        // the same both ways) and a threshold r = c_class·σ̄ per hinge (σ̄ the mean of its σ_d),
+        // set so a cylinder along d bent past the stick range carries the moment 2HB_d/2 on
+        // top of B_d κ: Σ_h ρ r_h σ_{h,d} = (2HB_d/2)·(inner area).
         let bend_ratio = (bw.k_h + bf.k_h) / (bw.b + bf.b).max(1e-300);
-        // σ̄ was summed over every hinge of a shape (they are equal): back to one.
-        let mut count = vec![0usize; hinge_shapes.len()];
-        hinges.iter().for_each(|hg| count[hg.shape as usize] += 1);
-        let sigma: Vec<f64> = sigma
-            .iter()
-            .zip(&count)
-            .map(|(s, &c)| root * s / c.max(1) as f64)
+        let mean_sigma = |sh: usize| 0.5 * (sigma[sh][0] + sigma[sh][1]);
+        let c_lim = solve_classes(
+            &|sh, d| bend_ratio * mean_sigma(sh) * sigma[sh][d],
+            [bw.h * inner, bf.h * inner],
+        );
+        let hinge_limits: Vec<f64> = (0..hinge_shapes.len())
+            .map(|sh| c_lim[class[sh]] * mean_sigma(sh))
             .collect();
-        let s2: f64 = hinges
-            .iter()
-            .map(|hg| sigma[hg.shape as usize].powi(2))
-            .sum();
-        let c_lim = 0.5 * (bw.h + bf.h) * (side - dx) * side / (bend_ratio * s2).max(1e-300);
-        let hinge_limits: Vec<f64> = sigma.iter().map(|s| c_lim * s).collect();
         let n_hinges = hinges.len();
         let fixed: Vec<bool> = (0..n * n).map(|k| clamp.holds(n, k % n, k / n)).collect();
         let mut cloth = Cloth {

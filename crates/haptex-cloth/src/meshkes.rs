@@ -9,21 +9,20 @@
 //!   edge at 500 gf/cm, WT the work `∫T dε` of the loading curve, LT = WT/(500·EMT/2),
 //!   RT the recovered work over WT (KES units).
 //! - Shear and pure bending: a square sample with its whole boundary held on a
-//!   homogeneous deformation — pure shear by an angle φ (warp and weft keep their length
-//!   and close by φ; 5 cm sample) or a cylinder of curvature κ (1 cm in the bending
-//!   direction, the KES-FB2 gauge; two node lines held at each end, as clamps) — cycled 0 → +a → −a → +a (±8°, ±2.5 cm⁻¹) in static
-//!   solves whose states enter the history (the shear and bending Jenkins elements slip).
-//!   The interior nodes are free. The force per width is the virtual work of the held
-//!   nodes' reactions along the deformation, `τ = Σ f_k·∂x_k/∂φ / A`
-//!   (`M = Σ f_k·∂x_k/∂κ / A`); G, 2HG, 2HG5, B and 2HB are read from the loops as in
-//!   [`crate::kes`], against the mean of warp and weft (the LSM has one shear angle and
-//!   isotropic hinges).
+//!   homogeneous deformation, cycled 0 → +a → −a → +a in static solves whose states enter
+//!   the history (the shear and bending Jenkins elements slip); the interior nodes are
+//!   free. Shear is a pure shear by an angle φ to ±8° (warp and weft keep their length and
+//!   close by φ; 5 cm sample), read against the mean of warp and weft G, 2HG, 2HG5 (the
+//!   LSM has one shear angle). Bending is a cylinder of curvature κ to ±2.5 cm⁻¹ along warp
+//!   and along weft (1 cm in the bending direction, the KES-FB2 gauge; two node lines held
+//!   at each end, as clamps), read against that direction's B and 2HB. The force per
+//!   width is the virtual work of the held nodes' reactions along the deformation,
+//!   `τ = Σ f_k·∂x_k/∂φ / A` (`M = Σ f_k·∂x_k/∂κ / A`), and the loops are read as in
+//!   [`crate::kes`].
 //! - Peirce cantilever: a cloth clamped along one edge (two lines of nodes held) droops
 //!   under its weight; the overhang whose tip line (clamp to the middle of the free edge)
-//!   droops 41.5° is found
-//!   by bisection, and the bending length is half of it. The LSM's bending is isotropic
-//!   (its hinges are calibrated to the mean of warp and weft B), so the reference is
-//!   `(B̄/W)^{1/3}` with `B̄` that mean. Peirce's relation is elastic, so this test runs
+//!   droops 41.5° is found by bisection, and the bending length is half of it, against
+//!   `(B/W)^{1/3}` of that direction. Peirce's relation is elastic, so this test runs
 //!   without hysteresis: with the 2HB friction couple a cantilever loaded from flat holds
 //!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
 //!   on how the strip was pushed over the edge.
@@ -115,9 +114,11 @@ type Map = dyn Fn([f64; 3], f64) -> [f64; 3];
 /// `0 → +a → −a → +a` in `steps` increments per `a`, each a static solve entering the
 /// history, and return the loops' (down, up) branches of the generalised force per area
 /// `Σ f_k·∂x_k/∂p / area`.
+#[allow(clippy::too_many_arguments)]
 fn boundary_cycle(
     m: &Material,
     n: usize,
+    axis: usize,
     side: f64,
     area: f64,
     map: &Map,
@@ -126,10 +127,18 @@ fn boundary_cycle(
 ) -> Result<(crate::kes::Branch, crate::kes::Branch), String> {
     let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
     c.set_gravity(0.0)?;
-    // The ends across x hold two node lines each, as clamps: one line is a pin for the
-    // hinges, and a pinned strip relaxes into an elastica instead of the imposed cylinder.
+    // The ends across `axis` hold two node lines each, as clamps: one line is a pin for
+    // the hinges, and a pinned strip relaxes into an elastica instead of the imposed
+    // cylinder.
+    let line = |a: usize, b: usize| {
+        if axis == 0 {
+            c.node(a, b)
+        } else {
+            c.node(b, a)
+        }
+    };
     let second: Vec<(usize, [f64; 3])> = (0..n)
-        .flat_map(|j| [c.node(1, j), c.node(n - 2, j)])
+        .flat_map(|j| [line(1, j), line(n - 2, j)])
         .flatten()
         .map(|k| (k, c.x[k]))
         .collect();
@@ -145,7 +154,7 @@ fn boundary_cycle(
         let moved: Vec<(usize, [f64; 3])> = held.iter().map(|&k| (k, map(rest[k], p))).collect();
         let run = |c: &mut Cloth| -> Result<f64, String> {
             c.move_held(&moved)?;
-            c.solve_static(1e-10 * side, 200_000)?;
+            c.solve_static(1e-9 * side, 200_000)?;
             c.commit_history();
             // The machine's force on the sample is minus the sample's on the held nodes.
             Ok(c.held_forces()
@@ -179,7 +188,7 @@ pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, String> {
         [x[0] * c + x[1] * s, x[0] * s + x[1] * c, 0.0]
     };
     let side = 0.05;
-    let (down, up) = boundary_cycle(m, n, side, side * side, &map, 8f64.to_radians(), 160)?;
+    let (down, up) = boundary_cycle(m, n, 0, side, side * side, &map, 8f64.to_radians(), 160)?;
     let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
         b.iter()
             .map(|&(phi, t)| (phi.to_degrees(), t / gf_per_cm_to_n_per_m(1.0)))
@@ -192,25 +201,28 @@ pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, String> {
     Ok(([g, w05, w5], curve))
 }
 
-/// The pure bending test on the mesh: `[B gf·cm²/cm, 2HB gf·cm/cm]` and the curve
-/// (1/cm, gf·cm/cm).
-pub fn bending(m: &Material, n: usize) -> Result<LoopResult<2>, String> {
+/// The pure bending test on the mesh along warp (curvature along x, `warp = true`) or weft:
+/// `[B gf·cm²/cm, 2HB gf·cm/cm]` and the curve (1/cm, gf·cm/cm).
+pub fn bending(m: &Material, warp: bool, n: usize) -> Result<LoopResult<2>, String> {
     let side = 0.01;
-    // A cylinder about the sample's mid-line x = side/2, bending along x (warp).
+    let axis = if warp { 0 } else { 1 };
+    // A cylinder about the sample's mid-line across `axis`.
     let map = move |x: [f64; 3], kappa: f64| {
-        let u = x[0] - 0.5 * side;
+        let u = x[axis] - 0.5 * side;
         if kappa.abs() < 1e-12 {
             return x;
         }
         let (s, c) = (kappa * u).sin_cos();
-        [0.5 * side + s / kappa, x[1], (1.0 - c) / kappa]
+        let mut p = [x[0], x[1], (1.0 - c) / kappa];
+        p[axis] = 0.5 * side + s / kappa;
+        p
     };
     // The clamps are the node-line pairs at each end, whose directions lie at x = dx/2
     // and side − dx/2: they turn against each other by θ = κ (side − dx), and the moment
     // per width is the work per θ per width, M = (∂W/∂κ) / ((side − dx)·side).
     let dx = side / (n - 1) as f64;
     let area = (side - dx) * side;
-    let (down, up) = boundary_cycle(m, n, side, area, &map, per_cm_to_per_m(2.5), 100)?;
+    let (down, up) = boundary_cycle(m, n, axis, side, area, &map, per_cm_to_per_m(2.5), 100)?;
     let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
         b.iter()
             .map(|&(kappa, mm)| (kappa / 100.0, mm / gf_cm_per_cm_to_n_m_per_m(1.0)))
@@ -243,10 +255,18 @@ pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, String> {
     Ok((-p[2]).atan2(p[0] - dx))
 }
 
-/// The Peirce bending length (m) on the mesh: half the overhang that droops 41.5°.
-pub fn bending_length(m: &Material, n: usize) -> Result<f64, String> {
+/// The Peirce bending length (m) on the mesh along warp (`warp = true`) or weft: half the
+/// overhang that droops 41.5°. The cantilever is clamped at x = 0, so weft swaps the
+/// fabric's directions (the mesh is symmetric under x ↔ y).
+pub fn bending_length(m: &Material, warp: bool, n: usize) -> Result<f64, String> {
+    let mut m = m.clone();
+    if !warp {
+        std::mem::swap(&mut m.bending_warp, &mut m.bending_weft);
+        std::mem::swap(&mut m.tensile_warp, &mut m.tensile_weft);
+    }
+    let m = &m;
     let q = m.density * 9.80665;
-    let b = 0.5 * (m.bending_warp.b + m.bending_weft.b);
+    let b = m.bending_warp.b;
     let c0 = (b / q).cbrt();
     let target = 41.5f64.to_radians();
     let (mut lo, mut hi) = (0.5 * c0, 4.0 * c0);
@@ -293,6 +313,7 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
         });
     }
     let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
+    // One shear angle: against the mean of the warp and weft values.
     let ([g, hg, hg5], c) = shear(&m, n)?;
     params.push(("mesh.G".into(), rec(mean("G"), g)));
     params.push(("mesh.2HG".into(), rec(mean("2HG"), hg)));
@@ -303,18 +324,23 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
         y: "shear force (gf/cm)".into(),
         points: c,
     });
-    let ([b, hb], c) = bending(&m, n)?;
-    params.push(("mesh.B".into(), rec(mean("B"), b)));
-    params.push(("mesh.2HB".into(), rec(mean("2HB"), hb)));
-    curves.push(Curve {
-        name: "mesh bending".into(),
-        x: "curvature (1/cm)".into(),
-        y: "moment (gf·cm/cm)".into(),
-        points: c,
-    });
-    let c_m = bending_length(&m, n)?;
-    let b_mean = 0.5 * (f.warp("B") + f.weft("B"));
-    let c_kes = (b_mean / (f.value("W") * 1e-3)).cbrt();
-    params.push(("mesh.bending_length_cm".into(), rec(c_kes, 100.0 * c_m)));
+    for (dir, warp) in [("warp", true), ("weft", false)] {
+        let v = |k: &str| if warp { f.warp(k) } else { f.weft(k) };
+        let ([b, hb], c) = bending(&m, warp, n)?;
+        params.push((format!("mesh.B.{dir}"), rec(v("B"), b)));
+        params.push((format!("mesh.2HB.{dir}"), rec(v("2HB"), hb)));
+        curves.push(Curve {
+            name: format!("mesh bending {dir}"),
+            x: "curvature (1/cm)".into(),
+            y: "moment (gf·cm/cm)".into(),
+            points: c,
+        });
+        let c_m = bending_length(&m, warp, n)?;
+        let c_kes = (v("B") / (f.value("W") * 1e-3)).cbrt();
+        params.push((
+            format!("mesh.bending_length_cm.{dir}"),
+            rec(c_kes, 100.0 * c_m),
+        ));
+    }
     Ok((params, curves))
 }

@@ -166,7 +166,8 @@ fn mesh_kes_tests_recover_the_input() {
     // length on the mesh approaches (B̄/W)^(1/3) under refinement and is within 10 % at
     // 21² (the material-level test above holds the elastica within 10 % too).
     let lib = Library::embedded().expect("lib");
-    for name in ["royal-target", "kumari2016-denim-a"] {
+    // pink-ribbon-brown bends 3.6 times more stiffly along weft than along warp.
+    for name in ["royal-target", "kumari2016-denim-a", "pink-ribbon-brown"] {
         let f = lib.get(name).expect("fabric");
         let (params, _) = haptex_cloth::meshkes::run(&f, 9).expect("mesh tests");
         for (k, r) in &params {
@@ -190,9 +191,10 @@ fn mesh_kes_tests_recover_the_input() {
     }
     let f = lib.get("royal-target").expect("fabric");
     let m = haptex_cloth::Material::from_fabric(&f);
-    let c_kes = (0.5 * (f.warp("B") + f.weft("B")) / (f.value("W") * 1e-3)).cbrt() / 100.0;
+    let c_kes = (f.warp("B") / (f.value("W") * 1e-3)).cbrt() / 100.0;
     let err = |n: usize| {
-        (haptex_cloth::meshkes::bending_length(&m, n).expect("cantilever") / c_kes - 1.0).abs()
+        (haptex_cloth::meshkes::bending_length(&m, true, n).expect("cantilever") / c_kes - 1.0)
+            .abs()
     };
     let (coarse, fine) = (err(11), err(21));
     assert!(

@@ -279,7 +279,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 .fold(0.0, f64::max);
             let _ = writeln!(
                 s,
-                "\nWorst error {:.2} %. Tensile to 500 gf/cm and back, shear ±8°, pure bending ±2.5 1/cm, compression 0.5–50 gf/cm², on the material laws; the bending length is half the overhang of an elastic strip (elastica) whose tip line droops 41.5°, against (B/W)^(1/3). `mesh.*` rows (with --mesh): on the large-scale model's mesh, tensile on a 5 cm sample, shear and pure bending with the sample's boundary held on the deformation (against the mean of warp and weft: the LSM has one shear angle and isotropic hinges), and the Peirce cantilever without hysteresis (Peirce's relation is elastic).",
+                "\nWorst error {:.2} %. Tensile to 500 gf/cm and back, shear ±8°, pure bending ±2.5 1/cm, compression 0.5–50 gf/cm², on the material laws; the bending length is half the overhang of an elastic strip (elastica) whose tip line droops 41.5°, against (B/W)^(1/3). `mesh.*` rows (with --mesh): on the large-scale model's mesh, tensile on a 5 cm sample, shear with the sample's boundary held on the deformation (against the mean of warp and weft: the LSM has one shear angle), pure bending likewise along warp and weft, and the Peirce cantilever along warp and weft without hysteresis (Peirce's relation is elastic).",
                 100.0 * worst
             );
             crate::emit(&s)

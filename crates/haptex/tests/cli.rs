@@ -525,7 +525,13 @@ fn fabric_test_mesh_rows() {
         "mesh.LT.weft",
         "mesh.WT.warp",
         "mesh.RT.weft",
-        "mesh.bending_length_cm",
+        "mesh.G",
+        "mesh.2HG",
+        "mesh.2HG5",
+        "mesh.B.warp",
+        "mesh.2HB.weft",
+        "mesh.bending_length_cm.warp",
+        "mesh.bending_length_cm.weft",
         "EMT.warp",
     ] {
         assert!(v[k]["recovered"].is_number(), "{k}");

@@ -49,6 +49,10 @@ pub struct ClothArgs {
     /// Print step time against node count instead.
     #[arg(long)]
     pub bench: bool,
+    /// Leave hysteresis out (RT, 2HG/2HG5, 2HB): the cloth follows its loading curves
+    /// both ways.
+    #[arg(long)]
+    pub elastic: bool,
 }
 
 #[derive(Serialize)]
@@ -64,6 +68,8 @@ struct Metrics {
     nodes: usize,
     side_m: f64,
     clamp: String,
+    /// Hysteresis (RT, 2HG/2HG5, 2HB) in the dynamics.
+    hysteresis: bool,
     step_ms: StepMs,
     max_sag_m: f64,
     settled_s: Option<f64>,
@@ -102,14 +108,14 @@ fn median_p99(mut v: Vec<f64>) -> StepMs {
 fn simulate(
     m: &Material,
     n: usize,
-    side: f64,
+    a: &ClothArgs,
     clamp: Clamp,
     h: f64,
     seconds: f64,
-    iters: usize,
 ) -> Result<(Cloth, Vec<f64>, Option<f64>)> {
-    let mut c = Cloth::new(m, n, side, clamp, h).map_err(anyhow::Error::msg)?;
-    c.iterations = iters;
+    let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    c.iterations = a.iterations;
+    c.set_hysteresis(!a.elastic);
     let steps = (seconds / h).round().max(1.0) as usize;
     let mut times = Vec::with_capacity(steps);
     let mut sags = Vec::with_capacity(steps);
@@ -220,7 +226,7 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
     );
     let mut rows = Vec::new();
     for n in [16usize, 32, 64, 128] {
-        let (c, t, _) = simulate(m, n, a.side, clamp, h, 40.0 * h, a.iterations)?;
+        let (c, t, _) = simulate(m, n, a, clamp, h, 40.0 * h)?;
         let st = median_p99(t);
         let mem = c.memory_bytes() as f64 / 1e6;
         let _ = writeln!(
@@ -242,6 +248,28 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
             "\nPeak resident memory of this process after the 128² run: {r:.1} MB."
         );
     }
+    let (text, acc) = accuracy(m, a, clamp, h, true)?;
+    s.push_str(&text);
+    let (text, acc_elastic) = accuracy(m, a, clamp, h, false)?;
+    s.push_str(&text);
+    if a.json {
+        let j = serde_json::json!({"scaling": rows, "peak_rss_mb": rss, "accuracy_64": acc, "accuracy_64_elastic": acc_elastic});
+        crate::emit(&format!("{}\n", serde_json::to_string_pretty(&j)?))
+    } else {
+        crate::emit(&s)
+    }
+}
+
+/// The accuracy table of `--bench`: at 64² over the first 2 s of settling, the one-step
+/// and trajectory errors per iteration count against steps solved to convergence, with or
+/// without hysteresis.
+fn accuracy(
+    m: &Material,
+    a: &ClothArgs,
+    clamp: Clamp,
+    h: f64,
+    hysteresis: bool,
+) -> Result<(String, Vec<serde_json::Value>)> {
     // Accuracy against iterations, at 64² over the first 2 s of settling. The one-step
     // error starts every step from the converged trajectory (the solver's own error); the
     // trajectory error lets the errors accumulate.
@@ -249,6 +277,7 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
     let steps = (2.0 / h).round().max(1.0) as usize;
     const CONVERGED: usize = 80;
     let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    c.set_hysteresis(hysteresis);
     c.iterations = CONVERGED;
     let mut states = Vec::with_capacity(steps + 1);
     states.push(c.clone());
@@ -269,9 +298,15 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
         .windows(2)
         .map(|w| dist(&w[1].x, &w[0].x))
         .fold(0.0, f64::max);
+    let mut s = String::new();
+    let what = if hysteresis {
+        "with hysteresis (the model `cloth` runs). The slips make the motion path-dependent, so a trajectory error, once made, stays."
+    } else {
+        "elastic (hysteresis off): the solver's own convergence, without the path dependence of the slips"
+    };
     let _ = writeln!(
         s,
-        "\n# Accuracy per iteration count ({n}², {steps} steps of {} ms from rest)\n\nAgainst the trajectory solved to convergence ({CONVERGED} iterations per step): one-step error, the largest node distance after one step from a converged state (the largest motion of a node in one step is {:.1} µm); trajectory error, the largest node distance over all steps of a run at that iteration count; largest sag {:.3} mm.\n\n| iterations | step median (ms) | one-step error (µm) | of the step's motion | trajectory error (µm) | of the sag |\n|---|---|---|---|---|---|",
+        "\n# Accuracy per iteration count ({n}², {steps} steps of {} ms from rest), {what}\n\nAgainst the trajectory solved to convergence ({CONVERGED} iterations per step): one-step error, the largest node distance after one step from a converged state (the largest motion of a node in one step is {:.1} µm); trajectory error, the largest node distance over all steps of a run at that iteration count; largest sag {:.3} mm.\n\n| iterations | step median (ms) | one-step error (µm) | of the step's motion | trajectory error (µm) | of the sag |\n|---|---|---|---|---|---|",
         a.step_ms,
         motion * 1e6,
         sag * 1e3
@@ -308,12 +343,7 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
         );
         acc.push(serde_json::json!({"iterations": k, "step_ms_median": st.median, "one_step_error_m": local, "trajectory_error_m": traj, "trajectory_relative": traj / sag}));
     }
-    if a.json {
-        let j = serde_json::json!({"scaling": rows, "peak_rss_mb": rss, "accuracy_64": acc});
-        crate::emit(&format!("{}\n", serde_json::to_string_pretty(&j)?))
-    } else {
-        crate::emit(&s)
-    }
+    Ok((s, acc))
 }
 
 /// Run `haptex cloth`.
@@ -342,7 +372,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         let mut prev: Option<f64> = None;
         let mut rows = Vec::new();
         for n in [32usize, 64, 128] {
-            let (c, _, _) = simulate(&m, n, a.side, clamp, h, a.seconds, a.iterations)?;
+            let (c, _, _) = simulate(&m, n, a, clamp, h, a.seconds)?;
             let sag = c.max_sag();
             let _ = writeln!(
                 s,
@@ -364,7 +394,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     if a.bench {
         return bench(&m, a, clamp, h);
     }
-    let (c, times, settled) = simulate(&m, a.grid, a.side, clamp, h, a.seconds, a.iterations)?;
+    let (c, times, settled) = simulate(&m, a.grid, a, clamp, h, a.seconds)?;
     // The static equilibrium of the same model, solved separately from the flat cloth with
     // the loading history the run left behind (up to 64²: a tight static solve at 128²
     // takes minutes).
@@ -384,6 +414,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         nodes: c.nodes(),
         side_m: a.side,
         clamp: a.clamp.clone(),
+        hysteresis: !a.elastic,
         step_ms: median_p99(times),
         max_sag_m: c.max_sag(),
         settled_s: settled,
@@ -409,8 +440,18 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     );
     let _ = writeln!(
         s,
-        "Square of {} m, {}×{} nodes, {} ms steps for {} s; implicit Euler, {} L-BFGS iterations per step on the projective-dynamics matrix.\n",
-        a.side, a.grid, a.grid, a.step_ms, a.seconds, a.iterations
+        "Square of {} m, {}×{} nodes, {} ms steps for {} s; implicit Euler, {} L-BFGS iterations per step on the projective-dynamics matrix; {}.\n",
+        a.side,
+        a.grid,
+        a.grid,
+        a.step_ms,
+        a.seconds,
+        a.iterations,
+        if a.elastic {
+            "elastic (no hysteresis)"
+        } else {
+            "with hysteresis (tensile RT, shear 2HG/2HG5, bending 2HB)"
+        }
     );
     let _ = writeln!(s, "| metric | value |\n|---|---|");
     let _ = writeln!(s, "| max sag | {:.3} mm |", metrics.max_sag_m * 1e3);

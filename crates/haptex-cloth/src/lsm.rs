@@ -899,8 +899,18 @@ impl Cloth {
             &|sh, d| bend_ratio * mean_sigma(sh) * sigma[sh][d],
             [bw.h * inner, bf.h * inner],
         );
+        // The diagonal hinges do not bend on either cylinder (their four nodes stay
+        // coplanar): they carry twist, and no threshold (rounding is set to zero).
+        let top = (0..hinge_shapes.len()).map(mean_sigma).fold(0.0, f64::max);
         let hinge_limits: Vec<f64> = (0..hinge_shapes.len())
-            .map(|sh| c_lim[class[sh]] * mean_sigma(sh))
+            .map(|sh| {
+                let s = mean_sigma(sh);
+                if s > 1e-9 * top {
+                    c_lim[class[sh]] * s
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let n_hinges = hinges.len();
         let fixed: Vec<bool> = (0..n * n).map(|k| clamp.holds(n, k % n, k / n)).collect();
@@ -1208,6 +1218,10 @@ impl Cloth {
         for (hg, s) in self.hinges.iter().zip(&mut self.bend_slip) {
             let c = &self.hinge_shapes[hg.shape as usize];
             let r = self.hinge_limits[hg.shape as usize];
+            if r == 0.0 {
+                // No element on this hinge.
+                continue;
+            }
             let p = hg.nodes.map(|k| x[k as usize]);
             let mut v = [0.0; 3];
             for k in 0..4 {
@@ -1231,10 +1245,14 @@ impl Cloth {
                 e[2] * o[0] - e[0] * o[2],
                 e[0] * o[1] - e[1] * o[0],
             ];
+            // Turned onto the normal with its length kept, so a rigid rotation of the cloth
+            // turns the slip with it exactly.
             let nn = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
-            if nn > 0.0 {
-                let along = (s[0] * nrm[0] + s[1] * nrm[1] + s[2] * nrm[2]) / (nn * nn);
-                *s = nrm.map(|c| along * c);
+            let along = s[0] * nrm[0] + s[1] * nrm[1] + s[2] * nrm[2];
+            if nn > 0.0 && along != 0.0 {
+                let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+                let scale = along.signum() * len / nn;
+                *s = nrm.map(|c| scale * c);
             }
             let moved = (0..3).map(|d| (s[d] - before[d]).abs()).fold(0.0, f64::max);
             changed |= moved > 1e-12 * (r + before.iter().map(|c| c.abs()).sum::<f64>());
@@ -2154,6 +2172,55 @@ mod tests {
             flat < 1e-20 && moved < 1e-20,
             "flat {flat:e} J, rotated {moved:e} J"
         );
+    }
+
+    #[test]
+    fn bending_slips_turn_with_the_cloth() {
+        // A bent cloth whose bending elements stick part-way into their range, turned
+        // rigidly by 40° about x in steps, the history updated after each: the slips must
+        // turn with it (no slip, the same stored energy), as they would not if they stayed
+        // fixed in space.
+        let m = material();
+        let mut c = Cloth::new(&m, 9, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        let kappa = 20.0;
+        for p in c.x.iter_mut() {
+            let th = kappa * (p[0] - 0.1);
+            *p = [0.1 + th.sin() / kappa, p[1], (1.0 - th.cos()) / kappa];
+        }
+        for (i, hg) in c.hinges.clone().iter().enumerate() {
+            let r = c.hinge_limits[hg.shape as usize];
+            let (_, v) = hinge_kernel(
+                &c.hinge_shapes[hg.shape as usize],
+                hg.nodes.map(|k| c.x[k as usize]),
+                None,
+            );
+            let q = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            // (Hinges across edges along x do not bend on this cylinder.)
+            if q > r {
+                c.bend_slip[i] = v.map(|x| x * (1.0 - 0.5 * r / q));
+            }
+        }
+        assert!(c.bend_slip.iter().filter(|s| s[2] != 0.0).count() > 20);
+        c.update_history();
+        let before = c.bend_slip.clone();
+        let e0 = c.elastic(&c.x);
+        let turns = 20;
+        let (sn, cs) = (40f64.to_radians() / turns as f64).sin_cos();
+        for _ in 0..turns {
+            for p in c.x.iter_mut() {
+                *p = [p[0], cs * p[1] - sn * p[2], sn * p[1] + cs * p[2]];
+            }
+            c.update_history();
+        }
+        let e1 = c.elastic(&c.x);
+        assert!(
+            (e1 / e0 - 1.0).abs() < 1e-9,
+            "stored energy {e0} J before, {e1} J after the rotation"
+        );
+        let len = |s: &[f64; 3]| (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+        for (a, b) in before.iter().zip(&c.bend_slip) {
+            assert!((len(a) - len(b)).abs() <= 1e-9 * len(a), "{a:?} -> {b:?}");
+        }
     }
 
     #[test]

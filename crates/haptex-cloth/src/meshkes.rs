@@ -112,8 +112,8 @@ type Map = dyn Fn([f64; 3], f64) -> [f64; 3];
 
 /// Cycle a square sample (side `side`, `n×n`, its boundary held on `map(X, p)`) through
 /// `0 → +a → −a → +a` in `steps` increments per `a`, each a static solve entering the
-/// history, and return the loops' (down, up) branches of the generalised force per area
-/// `Σ f_k·∂x_k/∂p / area`.
+/// history (or, `dynamic`, one 40 ms time step of the LSM), and return the loops' (down,
+/// up) branches of the generalised force per area `Σ f_k·∂x_k/∂p / area`.
 #[allow(clippy::too_many_arguments)]
 fn boundary_cycle(
     m: &Material,
@@ -124,6 +124,7 @@ fn boundary_cycle(
     map: &Map,
     a: f64,
     steps: usize,
+    dynamic: bool,
 ) -> Result<(crate::kes::Branch, crate::kes::Branch), String> {
     let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
     c.set_gravity(0.0)?;
@@ -154,8 +155,12 @@ fn boundary_cycle(
         let moved: Vec<(usize, [f64; 3])> = held.iter().map(|&k| (k, map(rest[k], p))).collect();
         let run = |c: &mut Cloth| -> Result<f64, String> {
             c.move_held(&moved)?;
-            c.solve_static(1e-9 * side, 200_000)?;
-            c.commit_history();
+            if dynamic {
+                c.step();
+            } else {
+                c.solve_static(1e-9 * side, 200_000)?;
+                c.commit_history();
+            }
             // The machine's force on the sample is minus the sample's on the held nodes.
             Ok(c.held_forces()
                 .iter()
@@ -182,13 +187,18 @@ fn boundary_cycle(
 
 /// The shear test on the mesh: `[G gf/(cm·deg), 2HG, 2HG5 gf/cm]` and the curve (deg, gf/cm).
 pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, String> {
+    shear_run(m, n, false)
+}
+
+fn shear_run(m: &Material, n: usize, dynamic: bool) -> Result<LoopResult<3>, String> {
     // Pure shear: e_u and e_v turn towards each other by φ/2 each.
     let map = |x: [f64; 3], phi: f64| {
         let (s, c) = (0.5 * phi).sin_cos();
         [x[0] * c + x[1] * s, x[0] * s + x[1] * c, 0.0]
     };
     let side = 0.05;
-    let (down, up) = boundary_cycle(m, n, 0, side, side * side, &map, 8f64.to_radians(), 160)?;
+    let a = 8f64.to_radians();
+    let (down, up) = boundary_cycle(m, n, 0, side, side * side, &map, a, 160, dynamic)?;
     let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
         b.iter()
             .map(|&(phi, t)| (phi.to_degrees(), t / gf_per_cm_to_n_per_m(1.0)))
@@ -222,7 +232,8 @@ pub fn bending(m: &Material, warp: bool, n: usize) -> Result<LoopResult<2>, Stri
     // per width is the work per θ per width, M = (∂W/∂κ) / ((side − dx)·side).
     let dx = side / (n - 1) as f64;
     let area = (side - dx) * side;
-    let (down, up) = boundary_cycle(m, n, axis, side, area, &map, per_cm_to_per_m(2.5), 100)?;
+    let a = per_cm_to_per_m(2.5);
+    let (down, up) = boundary_cycle(m, n, axis, side, area, &map, a, 100, false)?;
     let k = |b: &[(f64, f64)]| -> Vec<(f64, f64)> {
         b.iter()
             .map(|&(kappa, mm)| (kappa / 100.0, mm / gf_cm_per_cm_to_n_m_per_m(1.0)))
@@ -343,4 +354,22 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
         ));
     }
     Ok((params, curves))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_dynamic_shear_loop_is_the_quasi_static_one() {
+        // The same cycle driven by 40 ms time steps (8° in 6.4 s, slow against the sample's
+        // modes) instead of static solves: the slips follow the same return map.
+        let lib = crate::Library::embedded().expect("library");
+        let m = Material::from_fabric(&lib.get("royal-target").expect("fabric"));
+        let (a, _) = shear_run(&m, 9, false).expect("static");
+        let (b, _) = shear_run(&m, 9, true).expect("dynamic");
+        for (x, y) in a.iter().zip(&b) {
+            assert!((y / x - 1.0).abs() < 0.01, "static {a:?} vs dynamic {b:?}");
+        }
+    }
 }

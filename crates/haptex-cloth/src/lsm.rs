@@ -61,6 +61,11 @@
 //! slip (64², one step after five: 2.3 against 1.8 µm from the converged step after 6
 //! iterations).
 //!
+//! **Damping.** The fabric's own is its hysteresis (above) and implicit Euler's numerical
+//! dissipation; the air's is a mass-proportional term `α M v` ([`Cloth::set_damping`],
+//! default 0), implicit like the rest: `α m |x − xₙ|²/(2h)` per node in `Φ`, and
+//! `α M/h` in `H₀`.
+//!
 //! The static equilibrium of the same energy is solved by the same L-BFGS without the
 //! inertia term, to a tight tolerance.
 //!
@@ -633,7 +638,8 @@ pub struct Cloth {
     clamp: Clamp,
     h: f64,
     gravity: f64,
-    damping: f64,
+    /// Mass-proportional (Rayleigh) damping α, 1/s: the drag of the air on the cloth.
+    alpha: f64,
     /// Free-node numbering (−1 for fixed nodes, nested-dissection order) and its inverse.
     map: Vec<isize>,
     free: Vec<usize>,
@@ -945,7 +951,7 @@ impl Cloth {
             clamp,
             h,
             gravity: 9.80665,
-            damping: 0.0,
+            alpha: 0.0,
             map: Vec::new(),
             free: Vec::new(),
             system: std::sync::Arc::new(Factor::new(0, vec![0], Vec::new(), Vec::new())?),
@@ -1033,7 +1039,12 @@ impl Cloth {
         };
         if inertia {
             for (fi, &k) in self.free.iter().enumerate() {
-                add(fi as u32, fi as u32, self.mass[k] / (self.h * self.h));
+                let m = self.mass[k];
+                add(
+                    fi as u32,
+                    fi as u32,
+                    m / (self.h * self.h) + self.alpha * m / self.h,
+                );
             }
         }
         visit(&mut add);
@@ -1060,10 +1071,18 @@ impl Cloth {
             let p = x[k];
             let o = 3 * fi;
             if dynamic {
+                // Inertia, and the mass-proportional damping α M (x − xₙ)/h.
                 let (q, c) = (w.y[k], self.mass[k] / h2);
+                let (s, cd) = (w.prev[k], self.alpha * self.mass[k] / self.h);
                 let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                grad[o..o + 3].copy_from_slice(&[c * d[0], c * d[1], c * d[2]]);
-                e += 0.5 * c * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                let dd = [p[0] - s[0], p[1] - s[1], p[2] - s[2]];
+                grad[o..o + 3].copy_from_slice(&[
+                    c * d[0] + cd * dd[0],
+                    c * d[1] + cd * dd[1],
+                    c * d[2] + cd * dd[2],
+                ]);
+                e += 0.5 * c * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+                    + 0.5 * cd * (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]);
             } else {
                 let f = self.f_ext[k];
                 let g = self.mass[k] * self.gravity;
@@ -1095,7 +1114,8 @@ impl Cloth {
         for (hg, slip) in self.hinges.iter().zip(&self.bend_slip) {
             let c = &self.hinge_shapes[hg.shape as usize];
             let p = hg.nodes.map(|k| x[k as usize]);
-            let bend = jenk.then(|| (slip, self.hinge_limits[hg.shape as usize], self.bend_ratio));
+            let r = self.hinge_limits[hg.shape as usize];
+            let bend = (jenk && r > 0.0).then_some((slip, r, self.bend_ratio));
             let (eh, v) = hinge_kernel(c, p, bend);
             e += eh;
             for (&m, &ck) in hg.free.iter().zip(c) {
@@ -1128,10 +1148,10 @@ impl Cloth {
     pub fn step(&mut self) {
         let h = self.h;
         let w = &mut self.work;
-        w.prev.copy_from_slice(&self.x);
         // The last solve's objective and gradient stay valid if nothing moved since; only
-        // the inertia part changes with the new target: Φ += Σ m/(2h²)(|x−y₊|² − |x−y|²),
-        // ∇Φ += M (y − y₊)/h².
+        // the inertia and damping parts change with the new target and start:
+        // Φ += Σ m/(2h²)(|x−y₊|² − |x−y|²) − α m/(2h) |x − xₙ|², and likewise ∇Φ (at the new
+        // start the damping term vanishes).
         let carry = w.eval_dynamic && w.x_eval == self.x;
         let mut de = 0.0;
         for k in 0..self.x.len() {
@@ -1143,16 +1163,19 @@ impl Cloth {
                 p[2] -= h * h * self.gravity;
                 if carry {
                     let c = self.mass[k] / (h * h);
-                    let (x, y) = (self.x[k], w.y[k]);
+                    let cd = self.alpha * self.mass[k] / h;
+                    let (x, y, q) = (self.x[k], w.y[k], w.prev[k]);
                     let o = 3 * self.map[k] as usize;
                     for d in 0..3 {
-                        w.grad[o + d] += c * (y[d] - p[d]);
-                        de += 0.5 * c * ((x[d] - p[d]).powi(2) - (x[d] - y[d]).powi(2));
+                        w.grad[o + d] += c * (y[d] - p[d]) - cd * (x[d] - q[d]);
+                        de += 0.5 * c * ((x[d] - p[d]).powi(2) - (x[d] - y[d]).powi(2))
+                            - 0.5 * cd * (x[d] - q[d]).powi(2);
                     }
                 }
             }
             w.y[k] = p;
         }
+        w.prev.copy_from_slice(&self.x);
         if carry {
             w.e_last += de;
             w.start_ready = true;
@@ -1163,7 +1186,7 @@ impl Cloth {
         }
         for k in 0..self.x.len() {
             for d in 0..3 {
-                self.v[k][d] = (1.0 - self.damping) * (self.x[k][d] - self.work.prev[k][d]) / h;
+                self.v[k][d] = (self.x[k][d] - self.work.prev[k][d]) / h;
             }
         }
     }
@@ -1632,6 +1655,30 @@ impl Cloth {
         Ok(())
     }
 
+    /// Set the mass-proportional damping α (1/s, default 0): a force `−α m v` on every
+    /// node, implicit like the rest of the step (a term `α m |x − xₙ|²/(2h)` in the step's
+    /// objective), so any α is stable. The fabric's own damping is its hysteresis (RT,
+    /// 2HG/2HG5, 2HB) and implicit Euler's; α stands for the air. Refactors the system.
+    pub fn set_damping(&mut self, alpha: f64) -> Result<(), String> {
+        if !(alpha.is_finite() && (0.0..=1000.0).contains(&alpha)) {
+            return Err(format!(
+                "damping {alpha} 1/s is invalid: finite, between 0 and 1000"
+            ));
+        }
+        let before = std::mem::replace(&mut self.alpha, alpha);
+        match self.assemble(true) {
+            Ok(f) => {
+                self.system = std::sync::Arc::new(f);
+                self.work.eval_dynamic = false;
+                Ok(())
+            }
+            Err(e) => {
+                self.alpha = before;
+                Err(e)
+            }
+        }
+    }
+
     /// Set gravity, m/s² (default 9.80665; 0 for in-plane tests).
     pub fn set_gravity(&mut self, g: f64) -> Result<(), String> {
         if !(g.is_finite() && g.abs() <= 1000.0) {
@@ -1721,7 +1768,8 @@ impl Cloth {
             }
             let c = &self.hinge_shapes[hg.shape as usize];
             let p = hg.nodes.map(|k| x[k as usize]);
-            let bend = jenk.then(|| (slip, self.hinge_limits[hg.shape as usize], self.bend_ratio));
+            let r = self.hinge_limits[hg.shape as usize];
+            let bend = (jenk && r > 0.0).then_some((slip, r, self.bend_ratio));
             let (_, g) = hinge_kernel(c, p, bend);
             for (&k, &ck) in hg.nodes.iter().zip(c) {
                 for d in 0..3 {
@@ -2063,6 +2111,11 @@ mod tests {
             stick[0] > 0 && stick[1] > 0,
             "no sticking element: {stick:?}"
         );
+        // With damping, whose term reads the step's start positions.
+        c.alpha = 2.5;
+        c.work.prev.iter_mut().zip(&c.x).for_each(|(q, p)| {
+            *q = [p[0] - 5e-4, p[1] + 2e-4, p[2] + 1e-3];
+        });
         for dynamic in [false, true] {
             c.work.y.iter_mut().zip(&c.x).for_each(|(y, p)| {
                 *y = [p[0] + 1e-3, p[1], p[2] - 2e-3];
@@ -2119,6 +2172,7 @@ mod tests {
         // instead of evaluating them again; the result must be the same step.
         let m = material();
         let mut c = Cloth::new(&m, 12, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        c.set_damping(3.0).expect("damping");
         for _ in 0..3 {
             c.step();
         }

@@ -147,3 +147,30 @@ fn interface_for_the_small_scale_model() {
     assert!(c.set_force(10_000, [0.0; 3]).is_err());
     assert!(c.set_force(0, [f64::NAN, 0.0, 0.0]).is_err());
 }
+
+#[test]
+fn damping_slows_the_cloth_and_bad_values_are_rejected() {
+    let m = material("royal-target");
+    let run = |alpha: f64| {
+        // 2 ms steps, where implicit Euler's own damping leaves the cloth swinging.
+        let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.002).expect("cloth");
+        c.set_damping(alpha).expect("damping");
+        let mut speeds = Vec::new();
+        for _ in 0..200 {
+            c.step();
+            speeds.push(c.max_speed());
+        }
+        // The late swinging, after the first fall.
+        speeds[150..].iter().sum::<f64>()
+    };
+    let (free, damped) = (run(0.0), run(20.0));
+    assert!(
+        damped < 0.5 * free,
+        "late speeds {damped} m/s with damping vs {free} m/s without"
+    );
+    let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    for bad in [-1.0, f64::NAN, 1e9] {
+        let e = c.set_damping(bad).expect_err("bad damping");
+        assert!(e.contains("damping"), "{e}");
+    }
+}

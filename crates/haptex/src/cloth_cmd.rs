@@ -53,6 +53,10 @@ pub struct ClothArgs {
     /// both ways.
     #[arg(long)]
     pub elastic: bool,
+    /// Mass-proportional damping α, 1/s (the air's drag, `−α m v` on every node; the
+    /// fabric's own damping is its hysteresis).
+    #[arg(long, default_value_t = 0.0)]
+    pub damping: f64,
 }
 
 #[derive(Serialize)]
@@ -70,6 +74,8 @@ struct Metrics {
     clamp: String,
     /// Hysteresis (RT, 2HG/2HG5, 2HB) in the dynamics.
     hysteresis: bool,
+    /// Mass-proportional damping α, 1/s.
+    damping_per_s: f64,
     step_ms: StepMs,
     max_sag_m: f64,
     settled_s: Option<f64>,
@@ -116,6 +122,8 @@ fn simulate(
     let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
     c.iterations = a.iterations;
     c.set_hysteresis(!a.elastic);
+    c.set_damping(a.damping)
+        .map_err(|e| anyhow::anyhow!("--damping: {e}"))?;
     let steps = (seconds / h).round().max(1.0) as usize;
     let mut times = Vec::with_capacity(steps);
     let mut sags = Vec::with_capacity(steps);
@@ -278,6 +286,8 @@ fn accuracy(
     const CONVERGED: usize = 80;
     let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
     c.set_hysteresis(hysteresis);
+    c.set_damping(a.damping)
+        .map_err(|e| anyhow::anyhow!("--damping: {e}"))?;
     c.iterations = CONVERGED;
     let mut states = Vec::with_capacity(steps + 1);
     states.push(c.clone());
@@ -415,6 +425,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         side_m: a.side,
         clamp: a.clamp.clone(),
         hysteresis: !a.elastic,
+        damping_per_s: a.damping,
         step_ms: median_p99(times),
         max_sag_m: c.max_sag(),
         settled_s: settled,

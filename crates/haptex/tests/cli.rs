@@ -484,6 +484,13 @@ fn cloth_json_has_the_documented_keys() {
     assert!(
         !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("silk-of-dreams")
     );
+    let bad = haptex(&["cloth", "--damping=-3"]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("--damping") && err.contains("-3"),
+        "{err}"
+    );
+    assert!(v["hysteresis"].as_bool() == Some(true) && v["damping_per_s"].is_number());
 }
 
 #[test]

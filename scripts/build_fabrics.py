@@ -1139,6 +1139,26 @@ def import_csv(text: str, csv_name: str, estimate: bool, citation: str | None,
     return fabs, errs
 
 
+RULES_JSON = "estimation-rules.json"
+
+
+def rules_json() -> str:
+    """The class and ratio rules as data for `haptex fabric import --estimate`, which
+    applies them in the order of FORMAT.md (this script's tables are the authority)."""
+    out = {
+        "generated_by": "scripts/build_fabrics.py (build); do not edit",
+        "f_max_gf_per_cm": F_MAX_GF,
+        "p_max_gf_per_cm2": P_M_GF,
+        "classes": {
+            cls: {k: {"value": v, "rule": why} for k, (v, why) in CLASS_RULES[cls].items()}
+            for cls in ("generic", "denim")
+        },
+        "ratios": {k: {"base": b, "factor": r, "why": why}
+                   for k, (b, r, why) in CLASS_RULES["ratio"].items()},
+    }
+    return json.dumps(out, indent=1, ensure_ascii=False, sort_keys=True) + "\n"
+
+
 # ---------------------------------------------------------------------------
 # Commands
 # ---------------------------------------------------------------------------
@@ -1150,7 +1170,9 @@ def cmd_build(_args) -> int:
         path.write_text(render(fab), encoding="utf-8")
         paths.append(path)
     (LIB_DIR / EXAMPLE_CSV).write_text(example_csv(), encoding="utf-8")
-    print(f"wrote {len(paths)} fabric files and {EXAMPLE_CSV} into {LIB_DIR.relative_to(REPO)}")
+    (LIB_DIR / RULES_JSON).write_text(rules_json(), encoding="utf-8")
+    print(f"wrote {len(paths)} fabric files, {EXAMPLE_CSV} and {RULES_JSON} into "
+          f"{LIB_DIR.relative_to(REPO)}")
     return validate_files(paths)
 
 
@@ -1163,10 +1185,11 @@ def cmd_check(_args) -> int:
         if not path.exists() or path.read_text(encoding="utf-8") != render(fab):
             print(f"{path}: differs from what build writes", file=sys.stderr)
             bad += 1
-    ex = LIB_DIR / EXAMPLE_CSV
-    if not ex.exists() or ex.read_text(encoding="utf-8") != example_csv():
-        print(f"{ex}: differs from what build writes", file=sys.stderr)
-        bad += 1
+    for fname, text in ((EXAMPLE_CSV, example_csv()), (RULES_JSON, rules_json())):
+        ex = LIB_DIR / fname
+        if not ex.exists() or ex.read_text(encoding="utf-8") != text:
+            print(f"{ex}: differs from what build writes", file=sys.stderr)
+            bad += 1
     for path in LIB_DIR.glob("*.toml"):
         if path.name not in names:
             print(f"{path}: not produced by build (a lab-added file?)", file=sys.stderr)

@@ -653,14 +653,17 @@ impl Library {
 /// Columns of the CSV import.
 const CSV_SCALARS: [&str; 7] = ["W", "T0", "TM", "LC", "WC", "RC", "name"];
 
-/// Import a plain CSV of KES-F values (layout in `FORMAT.md`; every cell required, all
-/// imported as measured): returns the TOML texts by name. All-or-nothing: any error fails
-/// the whole import.
+/// Import a plain CSV of KES-F values (layout in `FORMAT.md`): returns the TOML texts by
+/// name. Every cell given is imported as measured. Without `estimate` every cell is
+/// required; with it the empty ones are filled by the estimation rules of `FORMAT.md`
+/// (identities as converted, the rest estimated, each with its rule). All-or-nothing: any
+/// error fails the whole import.
 pub fn import_csv(
     text: &str,
     file: &str,
     citation: Option<&str>,
     license: Option<&str>,
+    estimate: bool,
 ) -> Result<Vec<(String, String)>, FabricError> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -800,47 +803,116 @@ pub fn import_csv(
         t.push_str("\n[params]\n");
         let src = format!("{file}, row {row}");
         let mut bad = false;
-        let mut number = |h: &str, issues: &mut Vec<String>| -> String {
+        // The cell of a column: None when empty, an issue when not a number.
+        let mut number = |h: &str, issues: &mut Vec<String>| -> Option<f64> {
             let c = cell(h);
+            if c.is_empty() {
+                return None;
+            }
             match c.parse::<f64>() {
-                Ok(x) if x.is_finite() => format!("{x}"),
+                Ok(x) if x.is_finite() => Some(x),
                 _ => {
-                    issues.push(format!(
-                        "{tag}: column '{h}': {} (value {c:?})",
-                        if c.is_empty() {
-                            "empty; fill it"
-                        } else {
-                            "not a number"
-                        }
-                    ));
+                    issues.push(format!("{tag}: column '{h}': not a number (value {c:?})"));
                     bad = true;
-                    "nan".into()
+                    None
                 }
             }
         };
-        for &(key, unit, shape, _, _) in &SPEC {
+        let mut params: BTreeMap<&'static str, crate::estimate::Entry> = BTreeMap::new();
+        let mut empty = Vec::new();
+        for &(key, _, shape, _, _) in &SPEC {
+            let split =
+                shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
+            let measured = |w: f64, f: f64| crate::estimate::Entry {
+                warp: w,
+                weft: f,
+                directional: split,
+                provenance: "measured",
+                rule: None,
+                source: Some(src.clone()),
+            };
+            if split {
+                let (cw, cf) = (format!("{key}_warp"), format!("{key}_weft"));
+                match (number(&cw, &mut issues), number(&cf, &mut issues)) {
+                    (Some(w), Some(f)) => {
+                        params.insert(key, measured(w, f));
+                    }
+                    (None, None) => empty.extend([cw, cf]),
+                    (one_w, one_f) => {
+                        // Half of a pair (estimation rule 0).
+                        let (have, miss, v) = match (one_w, one_f) {
+                            (Some(v), _) => (&cw, &cf, v),
+                            (_, Some(v)) => (&cf, &cw, v),
+                            _ => unreachable!("one of the pair is given"),
+                        };
+                        if estimate {
+                            params.insert(
+                                key,
+                                crate::estimate::Entry {
+                                    provenance: "estimated",
+                                    rule: Some(format!(
+                                        "{have} measured ({v:?}); {miss} missing in the CSV, taken equal to it"
+                                    )),
+                                    ..measured(v, v)
+                                },
+                            );
+                        } else {
+                            empty.push(miss.clone());
+                        }
+                    }
+                }
+            } else {
+                match number(key, &mut issues) {
+                    Some(v) => {
+                        params.insert(key, measured(v, v));
+                    }
+                    None => empty.push(key.to_string()),
+                }
+            }
+        }
+        if !estimate && !empty.is_empty() {
+            for h in &empty {
+                if cell(h).is_empty() {
+                    issues.push(format!(
+                        "{tag}: column '{h}': empty; fill it or use --estimate"
+                    ));
+                }
+            }
+            continue;
+        }
+        if bad {
+            continue;
+        }
+        if estimate && let Err(e) = crate::estimate::fill(&mut params, &cell("kind")) {
+            issues.push(format!("{tag}: {e}"));
+            continue;
+        }
+        for &(key, unit, _, _, _) in &SPEC {
             let k = if key.starts_with(|c: char| c.is_ascii_digit()) {
                 format!("{key:?}")
             } else {
                 key.to_string()
             };
-            let split =
-                shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
-            let vals = if split {
-                let (w, f) = (
-                    number(&format!("{key}_warp"), &mut issues),
-                    number(&format!("{key}_weft"), &mut issues),
-                );
-                format!("warp = {w}, weft = {f}")
-            } else {
-                format!("value = {}", number(key, &mut issues))
+            let Some(e) = params.get(key) else {
+                issues.push(format!("{tag}: {key}: no value after the estimation rules"));
+                continue;
             };
+            let vals = if e.directional {
+                format!("warp = {:?}, weft = {:?}", e.warp, e.weft)
+            } else {
+                format!("value = {:?}", e.warp)
+            };
+            let mut extra = String::new();
+            if let Some(r) = &e.rule {
+                extra.push_str(&format!(", rule = {r:?}"));
+            }
+            if let Some(s) = &e.source {
+                extra.push_str(&format!(", source = {s:?}"));
+            }
             t.push_str(&format!(
-                "{k} = {{ {vals}, unit = {unit:?}, provenance = \"measured\", source = {src:?} }}\n"
+                "{k} = {{ {vals}, unit = {unit:?}, provenance = {:?}{extra} }}\n",
+                e.provenance
             ));
-        }
-        if bad {
-            continue;
         }
         match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
             Ok(_) => out.push((name, t)),

@@ -13,6 +13,7 @@
 //!   implicit Euler solved by L-BFGS on the constant projective-dynamics matrix.
 //! - [`meshkes`]: virtual KES-F tests (tensile, Peirce cantilever) on the LSM's mesh.
 
+mod estimate;
 pub mod fabric;
 pub mod kes;
 pub mod lsm;

@@ -143,8 +143,14 @@ fn csv_import_round_trips_and_rejects_gaps() {
         }
     }
     let csv = format!("{}\n{}\n", header.join(","), row.join(","));
-    let out =
-        import_csv(&csv, "lab.csv", Some("Lab report 2026"), Some("internal")).expect("import");
+    let out = import_csv(
+        &csv,
+        "lab.csv",
+        Some("Lab report 2026"),
+        Some("internal"),
+        false,
+    )
+    .expect("import");
     assert_eq!(out.len(), 1);
     let g = parse_fabric(&out[0].1, "lab-denim.toml", "lab-denim", "test").expect("valid file");
     for k in haptex_cloth::fabric::parameter_keys() {
@@ -152,11 +158,85 @@ fn csv_import_round_trips_and_rejects_gaps() {
     }
     // An empty cell is named.
     let gap = csv.replacen(&format!(",{},", f.value("TM")), ",,", 1);
-    let e = import_csv(&gap, "lab.csv", Some("c"), Some("l")).expect_err("gap");
+    let e = import_csv(&gap, "lab.csv", Some("c"), Some("l"), false).expect_err("gap");
     assert!(
         e.to_string().contains("column 'TM'") && e.to_string().contains("row 2"),
         "{e}"
     );
+}
+
+#[test]
+fn csv_import_with_estimates_gives_back_the_library_denims() {
+    // example-import.csv holds denims B and C as a lab would give them: the measured
+    // values only (W, TM, MIU, MMD and B's shear empty). The estimation rules fill the
+    // rest as the library did, except MIU (the library holds the corrected source value;
+    // the import takes the denim class value), so every value and provenance matches.
+    let lib = Library::embedded().expect("library");
+    let text = include_str!("../fabrics/example-import.csv");
+    let e = import_csv(text, "example-import.csv", None, None, false).expect_err("gaps");
+    assert!(e.to_string().contains("column 'W': empty"), "{e}");
+    let out = import_csv(text, "example-import.csv", None, None, true).expect("import");
+    assert_eq!(out.len(), 2);
+    let mut compared = 0;
+    for (name, toml) in &out {
+        let g = parse_fabric(toml, name, name, "test").expect("valid file");
+        let f = lib.get(name).expect("library fabric");
+        for k in haptex_cloth::fabric::parameter_keys().filter(|k| *k != "MIU") {
+            let (a, b) = (g.get(k), f.get(k));
+            for (x, y) in [(a.warp, b.warp), (a.weft, b.weft)] {
+                assert!(
+                    (x - y).abs() <= 1e-9 * y.abs(),
+                    "{name} {k}: imported {x}, library {y}"
+                );
+            }
+            assert_eq!(a.provenance, b.provenance, "{name} {k}");
+            compared += 1;
+        }
+        // The filled values name their rule.
+        assert!(toml.contains("class rule denim"), "{toml}");
+    }
+    assert_eq!(compared, 34);
+    // A woven fabric with only its tensile curve measured, and B along warp alone: the
+    // generic class fills the rest, the identity gives WT, and B's weft is taken from warp.
+    let keys: Vec<String> = text
+        .lines()
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let row: Vec<&str> = keys
+        .iter()
+        .map(|k| match k.as_str() {
+            "name" => "lab-twill",
+            "kind" => "woven",
+            "LT_warp" | "LT_weft" => "0.61",
+            "EMT_warp" => "4.2",
+            "EMT_weft" => "6.8",
+            "B_warp" => "0.09",
+            "citation" => "Lab report 2026",
+            "license" => "internal",
+            _ => "",
+        })
+        .collect();
+    let csv = format!("{}\n{}\n", keys.join(","), row.join(","));
+    let out = import_csv(&csv, "lab.csv", None, None, true).expect("import");
+    let g = parse_fabric(&out[0].1, "lab-twill.toml", "lab-twill", "test").expect("valid");
+    let wt = g.get("WT");
+    assert_eq!(wt.provenance, haptex_cloth::fabric::Provenance::Converted);
+    assert!(
+        (wt.warp - 0.61 * 500.0 * 0.042 / 2.0).abs() < 1e-3,
+        "{}",
+        wt.warp
+    );
+    let b = g.get("B");
+    assert!(b.weft == 0.09 && b.provenance == haptex_cloth::fabric::Provenance::Estimated);
+    assert!(
+        out[0]
+            .1
+            .contains("B_weft missing in the CSV, taken equal to it")
+    );
+    assert!(out[0].1.contains("class rule generic"));
 }
 
 #[test]

@@ -60,6 +60,10 @@ pub enum FabricCmd {
         /// Overwrite existing files.
         #[arg(long)]
         force: bool,
+        /// Fill empty cells by the estimation rules of fabrics/FORMAT.md (identities as
+        /// converted, ratio and class rules as estimated, each with its rule).
+        #[arg(long)]
+        estimate: bool,
     },
 }
 
@@ -290,6 +294,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
             citation,
             license,
             force,
+            estimate,
         } => {
             let text = std::fs::read_to_string(csv)
                 .with_context(|| format!("reading {}", csv.display()))?;
@@ -298,6 +303,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 &csv.display().to_string(),
                 citation.as_deref(),
                 license.as_deref(),
+                *estimate,
             )
             .map_err(|e| anyhow::anyhow!("{e}"))?;
             let dir = match out {

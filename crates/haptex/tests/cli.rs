@@ -555,3 +555,50 @@ fn fabric_test_mesh_rows() {
         !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--mesh-grid 2")
     );
 }
+
+#[test]
+fn fabric_import_estimates_only_when_asked() {
+    let csv = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../haptex-cloth/fabrics/example-import.csv"
+    );
+    let dir = tmpdir("import");
+    let out_dir = dir.join("fabrics");
+    let plain = haptex(&[
+        "fabric",
+        "import",
+        csv,
+        "--out",
+        out_dir.to_str().expect("utf8"),
+    ]);
+    let err = String::from_utf8_lossy(&plain.stderr);
+    assert!(
+        !plain.status.success() && err.contains("use --estimate"),
+        "{err}"
+    );
+    assert!(
+        !out_dir.join("kumari2016-denim-b.toml").exists(),
+        "nothing written on failure"
+    );
+    let est = haptex(&[
+        "fabric",
+        "import",
+        csv,
+        "--estimate",
+        "--out",
+        out_dir.to_str().expect("utf8"),
+    ]);
+    assert!(
+        est.status.success(),
+        "{}",
+        String::from_utf8_lossy(&est.stderr)
+    );
+    let path = out_dir.join("kumari2016-denim-b.toml");
+    let show = haptex(&["fabric", "show", path.to_str().expect("utf8")]);
+    assert!(
+        show.status.success(),
+        "{}",
+        String::from_utf8_lossy(&show.stderr)
+    );
+    assert!(String::from_utf8_lossy(&show.stdout).contains("Estimated"));
+}

@@ -253,7 +253,14 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                         &c.y,
                         &[Series {
                             label: "simulated".into(),
-                            points: c.points.iter().step_by(20).copied().collect(),
+                            // At most about 800 points: enough for the corners of a
+                            // loop, whatever the test's resolution.
+                            points: c
+                                .points
+                                .iter()
+                                .step_by((c.points.len() / 800).max(1))
+                                .copied()
+                                .collect(),
                         }],
                         false,
                     )?;

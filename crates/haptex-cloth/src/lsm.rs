@@ -967,7 +967,17 @@ impl Cloth {
     /// Number the free nodes (nested dissection), point the triangles at them, factor the
     /// dynamic system and size the workspace.
     fn renumber(&mut self) -> Result<(), String> {
-        self.free = nested_dissection(self.n, &self.fixed);
+        self.number(nested_dissection(self.n, &self.fixed));
+        self.system = std::sync::Arc::new(self.assemble(true)?);
+        self.statics = None;
+        self.work = Work::new(self.x.len(), self.free.len(), self.system.scratch());
+        Ok(())
+    }
+
+    /// Number the free nodes in the order `free` and point the triangles and hinges at
+    /// their free indices.
+    fn number(&mut self, free: Vec<usize>) {
+        self.free = free;
         self.map = vec![-1; self.x.len()];
         for (fi, &k) in self.free.iter().enumerate() {
             self.map[k] = fi as isize;
@@ -983,10 +993,6 @@ impl Cloth {
         for hg in &mut self.hinges {
             hg.free = hg.nodes.map(f);
         }
-        self.system = std::sync::Arc::new(self.assemble(true)?);
-        self.statics = None;
-        self.work = Work::new(self.x.len(), self.free.len(), self.system.scratch());
-        Ok(())
     }
 
     /// Assemble `H₀` (without the inertia term for a static solve) directly in compressed
@@ -2298,24 +2304,7 @@ mod tests {
         let c = Cloth::new(&m, 48, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
         let nd = c.factor_nnz();
         let mut natural = c.clone();
-        natural.free = (0..natural.x.len())
-            .filter(|&k| !natural.fixed[k])
-            .collect();
-        natural.map = vec![-1; natural.x.len()];
-        for (fi, &k) in natural.free.iter().enumerate() {
-            natural.map[k] = fi as isize;
-        }
-        let map = natural.map.clone();
-        let f = |k: u32| {
-            let m = map[k as usize];
-            if m < 0 { FIXED } else { m as u32 }
-        };
-        for t in &mut natural.tris {
-            t.free = t.nodes.map(f);
-        }
-        for hg in &mut natural.hinges {
-            hg.free = hg.nodes.map(f);
-        }
+        natural.number((0..c.x.len()).filter(|&k| !c.fixed[k]).collect());
         let banded = natural.assemble(true).expect("factor").values.len();
         assert!(
             (nd as f64) < 0.8 * banded as f64,

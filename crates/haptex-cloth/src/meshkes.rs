@@ -322,21 +322,6 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
             y: "tension (gf/cm)".into(),
             points: c,
         });
-    }
-    let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
-    // One shear angle: against the mean of the warp and weft values.
-    let ([g, hg, hg5], c) = shear(&m, n)?;
-    params.push(("mesh.G".into(), rec(mean("G"), g)));
-    params.push(("mesh.2HG".into(), rec(mean("2HG"), hg)));
-    params.push(("mesh.2HG5".into(), rec(mean("2HG5"), hg5)));
-    curves.push(Curve {
-        name: "mesh shear".into(),
-        x: "shear angle (deg)".into(),
-        y: "shear force (gf/cm)".into(),
-        points: c,
-    });
-    for (dir, warp) in [("warp", true), ("weft", false)] {
-        let v = |k: &str| if warp { f.warp(k) } else { f.weft(k) };
         let ([b, hb], c) = bending(&m, warp, n)?;
         params.push((format!("mesh.B.{dir}"), rec(v("B"), b)));
         params.push((format!("mesh.2HB.{dir}"), rec(v("2HB"), hb)));
@@ -353,6 +338,18 @@ pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
             rec(c_kes, 100.0 * c_m),
         ));
     }
+    let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
+    // One shear angle: against the mean of the warp and weft values.
+    let ([g, hg, hg5], c) = shear(&m, n)?;
+    params.push(("mesh.G".into(), rec(mean("G"), g)));
+    params.push(("mesh.2HG".into(), rec(mean("2HG"), hg)));
+    params.push(("mesh.2HG5".into(), rec(mean("2HG5"), hg5)));
+    curves.push(Curve {
+        name: "mesh shear".into(),
+        x: "shear angle (deg)".into(),
+        y: "shear force (gf/cm)".into(),
+        points: c,
+    });
     Ok((params, curves))
 }
 

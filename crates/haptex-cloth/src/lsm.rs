@@ -15,28 +15,28 @@
 //! mean of the two), the two weights solved so that a cylinder of curvature κ along warp
 //! stores `B_warp κ²/2` per area and one along weft `B_weft κ²/2`.
 //!
-//! **Integrator: implicit Euler, solved by L-BFGS on the projective-dynamics matrix.**
-//! Each step minimises `Φ(x) = ‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² (g + f/m)`.
+//! **Integrator: implicit Euler, solved by L-BFGS on the projective-dynamics matrix.** Each
+//! step minimises `Φ(x) = ‖x − y‖²_M/(2h²) + E(x)`, `y = xₙ + h vₙ + h² (g + f/m)`.
 //! Projective dynamics (Bouaziz et al. 2014) writes every term as a weighted distance to a
-//! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA` constant: factored
-//! once (faer's sparse Cholesky, free nodes in nested-dissection order) and reused by
-//! every step. The bending matrix `Q` is left out of `H₀`: on a wave of number k it adds
-//! `B k²` against the tensile `k_t` that `H₀` counts in every direction (4 % of it for
-//! royal-target at the shortest wave of a 128² mesh, 180 against 4 100 N/m, and far less
-//! on longer waves), while its stencil, which couples
-//! nodes two lines apart, would triple the factor (128²: 1 798 554 against 526 823
-//! entries; the accuracy per iteration count is the same to three digits). Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned
-//! by `H₀`; plain, it converges very slowly for a sagging cloth, because `H₀` counts the full
-//! tensile stiffness in every direction while across the cloth the true stiffness is only
-//! the small membrane tension. We therefore use `H₀` as the initial Hessian of L-BFGS
-//! (Liu, Bouaziz & Kavan 2017): the first iteration is the projective-dynamics step, and the
-//! curvature pairs correct `H₀` where it is wrong. The pairs are kept from step to step
-//! (differences of `∇Φ` do not see `y`), an Armijo line search on `Φ` guards every step,
-//! and the iteration count per step is fixed (a real-time step has a fixed budget). Why not
-//! the alternatives: explicit integration cannot take 40 ms steps for fabrics (in-plane
-//! wave speed ~100 m/s); Newton needs a new factorisation per iteration; XPBD and plain
-//! projective dynamics converge too slowly on stiff, nearly inextensible fabrics. The
-//! tensile work is tabulated (a cubic Hermite in `(ε/ε_m)^{1/4}`) so no `powf` runs per term.
+//! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA` constant: factored once
+//! (faer's sparse Cholesky, free nodes in nested-dissection order) and reused by every step.
+//! The bending matrix `Q` is left out of `H₀`: on a wave of number k it adds `B k²` against
+//! the tensile `k_t` that `H₀` counts in every direction (4 % of it for royal-target at the
+//! shortest wave of a 128² mesh, 180 against 4 100 N/m, and far less on longer waves), while
+//! its stencil, which couples nodes two lines apart, would triple the factor (128²: 1 798 554
+//! against 526 823 entries; the accuracy per iteration count is the same to three digits).
+//! Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned by `H₀`;
+//! plain, it converges very slowly for a sagging cloth, because `H₀` counts the full tensile
+//! stiffness in every direction while across the cloth the true stiffness is only the small
+//! membrane tension. We therefore use `H₀` as the initial Hessian of L-BFGS (Liu, Bouaziz &
+//! Kavan 2017): the first iteration is the projective-dynamics step, and the curvature pairs
+//! correct `H₀` where it is wrong. The pairs are kept from step to step (differences of `∇Φ`
+//! do not see `y`), an Armijo line search on `Φ` guards every step, and the iteration count
+//! per step is fixed (a real-time step has a fixed budget). Why not the alternatives:
+//! explicit integration cannot take 40 ms steps for fabrics (in-plane wave speed ~100 m/s);
+//! Newton needs a new factorisation per iteration; XPBD and plain projective dynamics
+//! converge too slowly on stiff, nearly inextensible fabrics. The tensile work is tabulated
+//! (a cubic Hermite in `(ε/ε_m)^{1/4}`) so no `powf` runs per term.
 //!
 //! **Tensile unloading (RT).** Each tensile term keeps the largest strain it has reached,
 //! `ε_r`, updated after every step ([`Cloth::commit_history`] for static protocols). Below
@@ -44,19 +44,19 @@
 //! potential offset by the dissipated work so the potential is continuous. Within one step
 //! the history is frozen, so each step is still the minimisation of a fixed potential.
 //!
-//! **Shear and bending hysteresis (2HG, 2HG5, 2HB).** Jenkins elements (a spring `k_h`
-//! in series with a slider of threshold `h`, [`crate::material`]) on each triangle's shear
-//! angle `γ = |d₊| − |d₋|` and on each hinge's vector `v`. Within a step the slider's slip
-//! is implicit and its previous value frozen, which makes the element's contribution the
+//! **Shear and bending hysteresis (2HG, 2HG5, 2HB).** Jenkins elements (a spring `k_h` in
+//! series with a slider of threshold `h`, [`crate::material`]) on each triangle's shear angle
+//! `γ = |d₊| − |d₋|` and on each hinge's vector `v`. Within a step the slider's slip is
+//! implicit and its previous value frozen, which makes the element's contribution the
 //! incremental potential `min_{s'} ½ k_h (u − s')² + h|s'|` of its elongation `u` past the
 //! frozen slip: `½ k_h u²` while it sticks, `h|u| − h²/(2k_h)` once it slips. It is convex
-//! and C¹, so each step stays the minimisation of a fixed potential (and implicit Euler
-//! stays dissipative); after the step the slips follow the return map. The shear threshold
-//! `h(|γ|)` (2HG/2 at 0.5° to 2HG5/2 at 5°) is frozen per step at the step's start. A
-//! hinge's element acts on `|v − s|` with the stick ratio `ρ = k_h/B` and a threshold
-//! `r` calibrated like the hinges (a cylinder along warp or weft bent past the stick range
-//! carries that direction's 2HB/2 more moment); its slip vector is projected on the hinge's normal after each step, so it turns
-//! with the cloth. `H₀` leaves the stick stiffness out: counting it (`2k_h` on the
+//! and C¹, so each step stays the minimisation of a fixed potential (and implicit Euler stays
+//! dissipative); after the step the slips follow the return map. The shear threshold `h(|γ|)`
+//! (2HG/2 at 0.5° to 2HG5/2 at 5°) is frozen per step at the step's start. A hinge's element
+//! acts on `|v − s|` with the stick ratio `ρ = k_h/B` and a threshold `r` calibrated like the
+//! hinges (a cylinder along warp or weft bent past the stick range carries that direction's
+//! 2HB/2 more moment); its slip vector is projected on the hinge's normal after each step, so
+//! it turns with the cloth. `H₀` leaves the stick stiffness out: counting it (`2k_h` on the
 //! diagonals, `1 + ρ` on the hinges) converged more slowly, because in motion most elements
 //! slip (64², one step after five: 2.3 against 1.8 µm from the converged step after 6
 //! iterations).
@@ -198,9 +198,9 @@ impl Factor {
 }
 
 /// Free nodes of an `n×n` grid in nested-dissection order: split the box across its longer
-/// side by a separator one grid line wide (`H₀`'s stencil, the triangles', couples only
-/// nodes of adjacent lines), order each half recursively, then the separator. For a 2-D grid this keeps the
-/// Cholesky fill at O(N log N) (George 1973), well below minimum-degree orderings.
+/// side by a separator one grid line wide (`H₀`'s stencil, the triangles', couples only nodes
+/// of adjacent lines), order each half recursively, then the separator. For a 2-D grid this
+/// keeps the Cholesky fill at O(N log N) (George 1973), well below minimum-degree orderings.
 fn nested_dissection(n: usize, fixed: &[bool]) -> Vec<usize> {
     fn rec(n: usize, fixed: &[bool], i: (usize, usize), j: (usize, usize), out: &mut Vec<usize>) {
         let (wi, wj) = (i.1 - i.0, j.1 - j.0);

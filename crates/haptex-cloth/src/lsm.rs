@@ -1886,7 +1886,6 @@ fn tri_kernel(
     hist: &[History; 2],
     shear: Option<(&Slip, f64)>,
 ) -> (f64, f64, [[f64; 3]; 3]) {
-    let mut acc = [[0.0; 3]; 3];
     let lin = |c: &[f64; 3]| {
         [
             c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
@@ -1897,24 +1896,23 @@ fn tri_kernel(
     let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
     let mut et = 0.0;
     let mut tsum = 0.0;
-    let mut add = |c: &[f64; 3], a: [f64; 3], s: f64| {
-        let sa = [s * a[0], s * a[1], s * a[2]];
-        for r in 0..3 {
-            for d in 0..3 {
-                acc[r][d] += c[r] * sa[d];
-            }
-        }
-    };
-    for (((c, law), un), h) in sh.coef[..2].iter().zip(laws).zip(unload).zip(hist) {
-        let a = lin(c);
-        let len = norm(a);
+    // The warp and weft vectors; the diagonals are d± = (a ± b)/√2 (so are their
+    // coefficients), which saves two of the four linear maps and half the scatter.
+    let ab = [lin(&sh.coef[0]), lin(&sh.coef[1])];
+    // Per term, T/|a| · area: the gradient is Σ_terms c_term ⊗ (that · vector).
+    let mut scale = [0.0; 2];
+    for ((((sc, a), law), un), h) in scale.iter_mut().zip(&ab).zip(laws).zip(unload).zip(hist) {
+        let len = norm(*a);
         let (tension, energy) = tensile_eval(law, un, h, len - 1.0);
         et += energy;
         tsum += tension.abs();
-        add(c, a, sh.area * tension / len);
+        *sc = sh.area * tension / len;
     }
+    let r2 = std::f64::consts::FRAC_1_SQRT_2;
+    let (a, b) = (ab[0], ab[1]);
+    let ap = [r2 * (a[0] + b[0]), r2 * (a[1] + b[1]), r2 * (a[2] + b[2])];
+    let am = [r2 * (a[0] - b[0]), r2 * (a[1] - b[1]), r2 * (a[2] - b[2])];
     let kd = sh.w[2] / sh.area;
-    let (ap, am) = (lin(&sh.coef[2]), lin(&sh.coef[3]));
     let (lp, lm) = (norm(ap), norm(am));
     let (sp, sm) = (lp - 1.0, lm - 1.0);
     et += 0.5 * kd * (sp * sp + sm * sm);
@@ -1928,8 +1926,26 @@ fn tri_kernel(
         }
         None => 0.0,
     };
-    add(&sh.coef[2], ap, sh.area * (kd * sp + fh) / lp);
-    add(&sh.coef[3], am, sh.area * (kd * sm - fh) / lm);
+    let (qp, qm) = (
+        r2 * sh.area * (kd * sp + fh) / lp,
+        r2 * sh.area * (kd * sm - fh) / lm,
+    );
+    // c₊ = (c_a + c_b)/√2, c₋ = (c_a − c_b)/√2: fold the diagonals onto warp and weft.
+    let mut ga = [0.0; 3];
+    let mut gb = [0.0; 3];
+    for d in 0..3 {
+        let (tp, tm) = (qp * ap[d], qm * am[d]);
+        ga[d] = scale[0] * a[d] + tp + tm;
+        gb[d] = scale[1] * b[d] + tp - tm;
+    }
+    let (cu, cv) = (&sh.coef[0], &sh.coef[1]);
+    let acc = [0, 1, 2].map(|r| {
+        [
+            cu[r] * ga[0] + cv[r] * gb[0],
+            cu[r] * ga[1] + cv[r] * gb[1],
+            cu[r] * ga[2] + cv[r] * gb[2],
+        ]
+    });
     (sh.area * et, sh.area * tsum, acc)
 }
 

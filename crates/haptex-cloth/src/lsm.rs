@@ -1211,18 +1211,8 @@ impl Cloth {
             .zip(&mut self.slips)
         {
             let sh = &self.shapes[t.shape as usize];
-            let mut len = [0.0; 4];
-            for (term, l) in len.iter_mut().enumerate() {
-                let c = sh.coef[term];
-                let mut a = [0.0; 3];
-                for k in 0..3 {
-                    let p = x[t.nodes[k] as usize];
-                    for d in 0..3 {
-                        a[d] += c[k] * p[d];
-                    }
-                }
-                *l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            }
+            // The same vectors and lengths as the step's objective saw.
+            let len = tri_maps(sh, t.nodes.map(|k| x[k as usize])).map(norm3);
             for term in 0..2 {
                 let strain = len[term] - 1.0;
                 if strain > h[term].e_r {
@@ -1360,14 +1350,9 @@ impl Cloth {
         let mut e = 0.0;
         for (ti, t) in self.tris.iter().enumerate() {
             let sh = &self.shapes[t.shape as usize];
-            for term in 0..4 {
-                let mut a = [0.0; 3];
-                for k in 0..3 {
-                    for d in 0..3 {
-                        a[d] += sh.coef[term][k] * x[t.nodes[k] as usize][d];
-                    }
-                }
-                let strain = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() - 1.0;
+            let len = tri_maps(sh, t.nodes.map(|k| x[k as usize])).map(norm3);
+            for (term, l) in len.iter().enumerate() {
+                let strain = l - 1.0;
                 e += sh.area
                     * if term < 2 {
                         // Stored energy: the potential less what unloading dissipates.
@@ -1380,17 +1365,8 @@ impl Cloth {
             }
             if self.hysteresis {
                 // The shear element's spring (its slider's work is dissipated).
-                let len = |c: &[f64; 3]| {
-                    let mut a = [0.0; 3];
-                    for k in 0..3 {
-                        for d in 0..3 {
-                            a[d] += c[k] * x[t.nodes[k] as usize][d];
-                        }
-                    }
-                    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-                };
                 let slip = &self.slips[ti];
-                let u = (len(&sh.coef[2]) - len(&sh.coef[3]) - slip.s).abs();
+                let u = (len[2] - len[3] - slip.s).abs();
                 let u = u.min(slip.f / self.k_shear);
                 e += sh.area * 0.5 * self.k_shear * u * u;
             }
@@ -1869,6 +1845,34 @@ impl Cloth {
     }
 }
 
+/// A triangle's warp and weft vectors `a = F e_u`, `b = F e_v` and its diagonals
+/// `d± = (a ± b)/√2` (their coefficients are `(c_a ± c_b)/√2`, so two linear maps serve
+/// all four terms).
+#[inline(always)]
+fn tri_maps(sh: &Shape, p: [[f64; 3]; 3]) -> [[f64; 3]; 4] {
+    let lin = |c: &[f64; 3]| {
+        [
+            c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
+            c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
+            c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
+        ]
+    };
+    let (a, b) = (lin(&sh.coef[0]), lin(&sh.coef[1]));
+    let r2 = std::f64::consts::FRAC_1_SQRT_2;
+    [
+        a,
+        b,
+        [r2 * (a[0] + b[0]), r2 * (a[1] + b[1]), r2 * (a[2] + b[2])],
+        [r2 * (a[0] - b[0]), r2 * (a[1] - b[1]), r2 * (a[2] - b[2])],
+    ]
+}
+
+/// The length of a term's vector (floored away from zero for the divisions).
+#[inline(always)]
+fn norm3(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12)
+}
+
 /// One triangle's energy, `area · Σ|T|` (for the rounding floor) and gradient with
 /// respect to its three nodes. Warp and weft follow the tensile laws with their unloading
 /// history; the two diagonals are linear springs of stiffness `k_d = 2G`; with `shear`
@@ -1886,19 +1890,11 @@ fn tri_kernel(
     hist: &[History; 2],
     shear: Option<(&Slip, f64)>,
 ) -> (f64, f64, [[f64; 3]; 3]) {
-    let lin = |c: &[f64; 3]| {
-        [
-            c[0] * p[0][0] + c[1] * p[1][0] + c[2] * p[2][0],
-            c[0] * p[0][1] + c[1] * p[1][1] + c[2] * p[2][1],
-            c[0] * p[0][2] + c[1] * p[1][2] + c[2] * p[2][2],
-        ]
-    };
-    let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt().max(1e-12);
+    let norm = norm3;
     let mut et = 0.0;
     let mut tsum = 0.0;
-    // The warp and weft vectors; the diagonals are d± = (a ± b)/√2 (so are their
-    // coefficients), which saves two of the four linear maps and half the scatter.
-    let ab = [lin(&sh.coef[0]), lin(&sh.coef[1])];
+    let [a, b, ap, am] = tri_maps(sh, p);
+    let ab = [a, b];
     // Per term, T/|a| · area: the gradient is Σ_terms c_term ⊗ (that · vector).
     let mut scale = [0.0; 2];
     for ((((sc, a), law), un), h) in scale.iter_mut().zip(&ab).zip(laws).zip(unload).zip(hist) {
@@ -1909,9 +1905,6 @@ fn tri_kernel(
         *sc = sh.area * tension / len;
     }
     let r2 = std::f64::consts::FRAC_1_SQRT_2;
-    let (a, b) = (ab[0], ab[1]);
-    let ap = [r2 * (a[0] + b[0]), r2 * (a[1] + b[1]), r2 * (a[2] + b[2])];
-    let am = [r2 * (a[0] - b[0]), r2 * (a[1] - b[1]), r2 * (a[2] - b[2])];
     let kd = sh.w[2] / sh.area;
     let (lp, lm) = (norm(ap), norm(am));
     let (sp, sm) = (lp - 1.0, lm - 1.0);

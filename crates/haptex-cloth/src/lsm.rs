@@ -2131,6 +2131,19 @@ mod tests {
         c.work.prev.iter_mut().zip(&c.x).for_each(|(q, p)| {
             *q = [p[0] - 5e-4, p[1] + 2e-4, p[2] + 1e-3];
         });
+        // Central difference of the objective in one coordinate of a node, and the rounding
+        // of the two objectives it differences. Small steps: some terms sit a few µstrain
+        // from the kink at zero strain.
+        let central = |c: &mut Cloth, k: usize, d: usize, dynamic: bool| {
+            let h = 1e-10;
+            let x0 = c.x[k][d];
+            c.x[k][d] = x0 + h;
+            let ep = c.local(dynamic);
+            c.x[k][d] = x0 - h;
+            let em = c.local(dynamic);
+            c.x[k][d] = x0;
+            ((ep - em) / (2.0 * h), 8.0 * f64::EPSILON * ep.abs() / h)
+        };
         for dynamic in [false, true] {
             c.work.y.iter_mut().zip(&c.x).for_each(|(y, p)| {
                 *y = [p[0] + 1e-3, p[1], p[2] - 2e-3];
@@ -2139,18 +2152,9 @@ mod tests {
             let grad = c.work.grad.clone();
             for (fi, &k) in c.free.clone().iter().enumerate().step_by(3) {
                 for d in 0..3 {
-                    // Small: some terms sit a few µstrain from the kink at zero strain.
-                    let h = 1e-10;
-                    let x0 = c.x[k][d];
-                    c.x[k][d] = x0 + h;
-                    let ep = c.local(dynamic);
-                    c.x[k][d] = x0 - h;
-                    let em = c.local(dynamic);
-                    c.x[k][d] = x0;
-                    let fd = (ep - em) / (2.0 * h);
+                    let (fd, rounding) = central(&mut c, k, d, dynamic);
                     let g = grad[3 * fi + d];
-                    // The truncation error plus the rounding of the two objectives.
-                    let tol = 1e-5 * g.abs().max(1e-4) + 8.0 * f64::EPSILON * ep.abs() / h;
+                    let tol = 1e-5 * g.abs().max(1e-4) + rounding;
                     assert!(
                         (fd - g).abs() <= tol,
                         "node {k} dim {d} (dynamic {dynamic}): finite difference {fd} vs gradient {g}"
@@ -2163,15 +2167,9 @@ mod tests {
         assert!(!held.is_empty());
         for &(k, f) in held.iter().step_by(2) {
             for d in 0..3 {
-                let h = 1e-10;
-                let x0 = c.x[k][d];
-                c.x[k][d] = x0 + h;
-                let ep = c.local(false);
-                c.x[k][d] = x0 - h;
-                let em = c.local(false);
-                c.x[k][d] = x0;
-                let fd = -(ep - em) / (2.0 * h);
-                let tol = 1e-5 * f[d].abs().max(1e-4) + 8.0 * f64::EPSILON * ep.abs() / h;
+                let (fd, rounding) = central(&mut c, k, d, false);
+                let fd = -fd;
+                let tol = 1e-5 * f[d].abs().max(1e-4) + rounding;
                 assert!(
                     (fd - f[d]).abs() <= tol,
                     "held node {k} dim {d}: finite difference {fd} vs force {}",

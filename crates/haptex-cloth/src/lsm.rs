@@ -1995,6 +1995,13 @@ mod tests {
     use super::*;
     use crate::{Library, Material};
 
+    /// A hinge's vector `v` at the current positions and its bending threshold `r`.
+    fn hinge_vector(c: &Cloth, hg: &Hinge) -> ([f64; 3], f64) {
+        let sh = hg.shape as usize;
+        let (_, v) = hinge_kernel(&c.hinge_shapes[sh], hg.nodes.map(|k| c.x[k as usize]), None);
+        (v, c.hinge_limits[sh])
+    }
+
     fn material() -> Material {
         let lib = Library::embedded().expect("library");
         Material::from_fabric(&lib.get("royal-target").expect("fabric"))
@@ -2095,29 +2102,19 @@ mod tests {
         // stick range and most beyond it.
         let (k, mut stick) = (c.k_shear, [0usize; 2]);
         for (i, t) in c.tris.clone().iter().enumerate() {
-            let sh = c.shapes[t.shape as usize];
-            let len = |term: usize| {
-                let mut a = [0.0; 3];
-                for j in 0..3 {
-                    for d in 0..3 {
-                        a[d] += sh.coef[term][j] * c.x[t.nodes[j] as usize][d];
-                    }
-                }
-                (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-            };
-            let gamma = len(2) - len(3);
+            let len = tri_maps(
+                &c.shapes[t.shape as usize],
+                t.nodes.map(|k| c.x[k as usize]),
+            )
+            .map(norm3);
+            let gamma = len[2] - len[3];
             let f = c.slips[i].f;
             let s = gamma - (f / k) * [0.3, 3.0, -2.0][i % 3];
             c.slips[i].s = s;
             stick[0] += usize::from(k * (gamma - s).abs() <= f);
         }
         for (i, hg) in c.hinges.clone().iter().enumerate() {
-            let r = c.hinge_limits[hg.shape as usize];
-            let (_, v) = hinge_kernel(
-                &c.hinge_shapes[hg.shape as usize],
-                hg.nodes.map(|k| c.x[k as usize]),
-                None,
-            );
+            let (v, r) = hinge_vector(&c, hg);
             let f = [0.5, 4.0, -3.0][i % 3];
             c.bend_slip[i] = [v[0] - 0.3 * r, v[1] + 0.2 * r, v[2] - f * r];
             stick[1] += usize::from(i % 3 == 0);
@@ -2255,12 +2252,7 @@ mod tests {
             *p = [0.1 + th.sin() / kappa, p[1], (1.0 - th.cos()) / kappa];
         }
         for (i, hg) in c.hinges.clone().iter().enumerate() {
-            let r = c.hinge_limits[hg.shape as usize];
-            let (_, v) = hinge_kernel(
-                &c.hinge_shapes[hg.shape as usize],
-                hg.nodes.map(|k| c.x[k as usize]),
-                None,
-            );
+            let (v, r) = hinge_vector(&c, hg);
             let q = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             // (Hinges across edges along x do not bend on this cylinder.)
             if q > r {

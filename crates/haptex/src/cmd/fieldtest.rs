@@ -1,6 +1,6 @@
 //! `haptex fieldtest`: the paper's Sec. 6 experiment on the simulated device.
 
-use crate::design_cmd::write_atomic;
+use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
 use haptex_control::design::{DesignKind, design};
@@ -280,8 +280,9 @@ pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
         parameters_source: source.clone(),
     };
     let json = serde_json::to_string_pretty(&out)?;
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let Some(target) = &a.out {
+        let stage = Staged::new(target)?;
+        let dir = stage.dir();
         for (i, r) in &runs {
             let name = format!("user{}_ref{}N.csv", i + 1, r.metrics.reference_n);
             write_csv(&dir.join(name), r)?;
@@ -307,12 +308,13 @@ pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
                 ),
             )?;
         }
-        write_atomic(&dir.join("fieldtest.json"), &json)?;
+        stage.write("fieldtest.json", &json)?;
+        stage.commit()?;
     }
     if a.json {
-        crate::emit(&format!("{json}\n"))
+        crate::output::emit(&format!("{json}\n"))
     } else {
-        crate::emit(&text(&out, &source))
+        crate::output::emit(&text(&out, &source))
     }
 }
 

@@ -1,6 +1,6 @@
 //! `haptex design`: the controller dimensioning as a report.
 
-use crate::DesignArgs;
+use crate::output::Staged;
 use crate::plot::{BodeCurve, Series, bode_svg, xy_svg};
 use anyhow::{Context, Result};
 use haptex_control::design::{Design, DesignKind, design_loops};
@@ -14,6 +14,27 @@ use haptex_lti::tf::Block;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Options of `haptex design`.
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// Parameter file (TOML) replacing Table 1: [device], [human], optional [design].
+    #[arg(long, value_name = "FILE.toml")]
+    pub params: Option<std::path::PathBuf>,
+    /// Report first the design made of the filter-search winner and the margin-based K_f
+    /// (the paper's design is shown beside it).
+    #[arg(long)]
+    pub auto: bool,
+    /// Print the result as JSON instead of the text report.
+    #[arg(long)]
+    pub json: bool,
+    /// Write report.md, design.json and SVG Bode plots into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<std::path::PathBuf>,
+    /// How many filter-search candidates the text report lists.
+    #[arg(long, default_value_t = 12)]
+    pub top: usize,
+}
 
 /// Definitions printed with every report (what the numbers mean).
 pub const DEFINITIONS: [&str; 6] = [
@@ -594,15 +615,16 @@ pub fn run(a: &DesignArgs) -> Result<()> {
     let json = serde_json::to_string_pretty(&out)?;
     let md = markdown(&primary, &other, &source, a.top);
     if let Some(dir) = &a.report {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let files = write_plots(dir, &primary, &other)?;
+        let stage = Staged::new(dir)?;
+        let files = write_plots(stage.dir(), &primary, &other)?;
         let mut md_full = md.clone();
         md_full.push_str("\n## Plots\n\n");
         for f in &files {
             md_full.push_str(&format!("![{f}]({f})\n\n"));
         }
-        write_atomic(&dir.join("report.md"), &md_full)?;
-        write_atomic(&dir.join("design.json"), &json)?;
+        stage.write("report.md", &md_full)?;
+        stage.write("design.json", &json)?;
+        stage.commit()?;
         if !a.json {
             eprintln!(
                 "wrote {}/report.md, design.json and {} plots",
@@ -612,16 +634,8 @@ pub fn run(a: &DesignArgs) -> Result<()> {
         }
     }
     if a.json {
-        crate::emit(&format!("{json}\n"))
+        crate::output::emit(&format!("{json}\n"))
     } else {
-        crate::emit(&md)
+        crate::output::emit(&md)
     }
-}
-
-/// Write through a temporary file and rename, so a failed run leaves no half-written file.
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
 }

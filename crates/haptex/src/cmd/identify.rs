@@ -1,6 +1,6 @@
 //! `haptex identify`: the paper's Sec. 4 identification as a tool.
 
-use crate::design_cmd::write_atomic;
+use crate::output::{Staged, write_atomic};
 use crate::plot::{BodeCurve, bode_svg};
 use anyhow::{Context, Result, bail};
 use haptex_control::params::ParamsFile;
@@ -235,7 +235,6 @@ fn write_out(
     logs: &[Log],
     band: (f64, f64),
 ) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let dev = id.device_params();
     let fingers = id.fingers();
     let Some(e0) = est.first() else { return Ok(()) };
@@ -397,9 +396,11 @@ pub fn run_cmd(a: &IdentifyArgs) -> Result<()> {
         experiment,
     };
     let json = serde_json::to_string_pretty(&out)?;
-    if let Some(dir) = &a.out {
-        write_out(dir, &id, &est, &logs, band)?;
-        write_atomic(&dir.join("identify.json"), &json)?;
+    if let Some(target) = &a.out {
+        let stage = Staged::new(target)?;
+        write_out(stage.dir(), &id, &est, &logs, band)?;
+        stage.write("identify.json", &json)?;
+        stage.commit()?;
     }
     if let Some(p) = &a.write_params {
         let pf = params_from(&id, &params);
@@ -408,8 +409,8 @@ pub fn run_cmd(a: &IdentifyArgs) -> Result<()> {
         write_atomic(p, &pf.to_toml())?;
     }
     if a.json {
-        crate::emit(&format!("{json}\n"))
+        crate::output::emit(&format!("{json}\n"))
     } else {
-        crate::emit(&text(&id, &source))
+        crate::output::emit(&text(&id, &source))
     }
 }

@@ -1,10 +1,10 @@
 //! `haptex cloth`: the paper's scene — a square cloth on a horizontal stand settling under
 //! gravity at 25 Hz (the large-scale model).
 
-use crate::design_cmd::write_atomic;
-use crate::fabric_cmd::resolve;
+use crate::cmd::fabric::resolve;
+use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use haptex_cloth::Material;
 use haptex_cloth::lsm::{Clamp, Cloth};
 use serde::Serialize;
@@ -149,8 +149,9 @@ fn simulate(
     Ok((c, times, settled))
 }
 
-fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+fn write_outputs(target: &Path, c: &Cloth, metrics: &str) -> Result<()> {
+    let stage = Staged::new(target)?;
+    let dir = stage.dir();
     let mut obj = String::from("# HAPTEX LSM settled cloth\n");
     for p in &c.x {
         let _ = writeln!(obj, "v {} {} {}", p[0], p[1], p[2]);
@@ -158,7 +159,7 @@ fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     for t in c.triangles() {
         let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
     }
-    write_atomic(&dir.join("cloth.obj"), &obj)?;
+    stage.write("cloth.obj", &obj)?;
     // Side profile: the middle row across the clamps (z against x) and the middle column.
     let n = c.n;
     let mid = n / 2;
@@ -203,8 +204,8 @@ fn write_outputs(dir: &Path, c: &Cloth, metrics: &str) -> Result<()> {
         &series,
         false,
     )?;
-    write_atomic(&dir.join("cloth.json"), metrics)?;
-    Ok(())
+    stage.write("cloth.json", metrics)?;
+    stage.commit()
 }
 
 /// A memory figure of this process from `/proc/self/status` (Linux), MB.
@@ -262,9 +263,9 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
     s.push_str(&text);
     if a.json {
         let j = serde_json::json!({"scaling": rows, "peak_rss_mb": rss, "accuracy_64": acc, "accuracy_64_elastic": acc_elastic});
-        crate::emit(&format!("{}\n", serde_json::to_string_pretty(&j)?))
+        crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&j)?))
     } else {
-        crate::emit(&s)
+        crate::output::emit(&s)
     }
 }
 
@@ -396,9 +397,9 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
             prev = Some(sag);
         }
         return if a.json {
-            crate::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
+            crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
         } else {
-            crate::emit(&s)
+            crate::output::emit(&s)
         };
     }
     if a.bench {
@@ -441,7 +442,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         write_outputs(dir, &c, &json)?;
     }
     if a.json {
-        return crate::emit(&format!("{json}\n"));
+        return crate::output::emit(&format!("{json}\n"));
     }
     let mut s = String::new();
     let _ = writeln!(
@@ -464,43 +465,52 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
             "with hysteresis (tensile RT, shear 2HG/2HG5, bending 2HB)"
         }
     );
-    let _ = writeln!(s, "| metric | value |\n|---|---|");
-    let _ = writeln!(s, "| max sag | {:.3} mm |", metrics.max_sag_m * 1e3);
+    let mut t = MdTable::new(&["metric", "value"]);
+    t.row([
+        "max sag".into(),
+        format!("{:.3} mm", metrics.max_sag_m * 1e3),
+    ]);
     if let Some(st) = metrics.static_max_sag_m {
-        let _ = writeln!(
-            s,
-            "| static equilibrium sag (solved separately from flat, same loading history) | {:.3} mm ({:+.3} %) |",
-            st * 1e3,
-            100.0 * metrics.settled_vs_static_rel.unwrap_or(f64::NAN)
-        );
+        t.row([
+            "static equilibrium sag (solved separately from flat, same loading history)".into(),
+            format!(
+                "{:.3} mm ({:+.3} %)",
+                st * 1e3,
+                100.0 * metrics.settled_vs_static_rel.unwrap_or(f64::NAN)
+            ),
+        ]);
     }
-    let _ = writeln!(
-        s,
-        "| settled (sag within 1 % of final) | {} |",
+    t.row([
+        "settled (sag within 1 % of final)".into(),
         settled
             .map(|t| format!("{t:.2} s"))
-            .unwrap_or_else(|| "not within the run".into())
-    );
-    let _ = writeln!(
-        s,
-        "| step time median / p99 | {:.3} / {:.3} ms |",
-        metrics.step_ms.median, metrics.step_ms.p99
-    );
-    let _ = writeln!(
-        s,
-        "| total energy (kinetic + gravity + elastic) | {:.4e} J |",
-        metrics.energy_j
-    );
-    let _ = writeln!(s, "| model memory | {:.1} MB |", metrics.memory_mb);
+            .unwrap_or_else(|| "not within the run".into()),
+    ]);
+    t.row([
+        "step time median / p99".into(),
+        format!(
+            "{:.3} / {:.3} ms",
+            metrics.step_ms.median, metrics.step_ms.p99
+        ),
+    ]);
+    t.row([
+        "total energy (kinetic + gravity + elastic)".into(),
+        format!("{:.4e} J", metrics.energy_j),
+    ]);
+    t.row([
+        "model memory".into(),
+        format!("{:.1} MB", metrics.memory_mb),
+    ]);
     if let (Some(r), Some(p)) = (metrics.rss_mb, metrics.peak_rss_mb) {
-        let _ = writeln!(
-            s,
-            "| resident memory of the process after the run / peak | {r:.1} / {p:.1} MB |"
-        );
+        t.row([
+            "resident memory of the process after the run / peak".into(),
+            format!("{r:.1} / {p:.1} MB"),
+        ]);
     }
+    s.push_str(t.render());
     let _ = writeln!(
         s,
         "\nThe settling time is that of implicit Euler at this step (which damps the cloth's slow modes) with a fixed number of solver iterations per step; `--bench` prints how far that is from steps solved to convergence."
     );
-    crate::emit(&s)
+    crate::output::emit(&s)
 }

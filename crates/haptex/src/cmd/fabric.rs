@@ -1,6 +1,6 @@
 //! `haptex fabric`: the fabric library and the virtual KES-F tests.
 
-use crate::design_cmd::write_atomic;
+use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
 use haptex_cloth::fabric::{Fabric, Library, import_csv, parameter_keys, unit_of, user_dir};
@@ -108,7 +108,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 })
                 .collect();
             if *json {
-                return crate::emit(&format!("{}\n", serde_json::to_string_pretty(&v)?));
+                return crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&v)?));
             }
             let mut s =
                 String::from("| name | kind | weight (g/m²) | source |\n|---|---|---|---|\n");
@@ -128,7 +128,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                     .map(|d| d.display().to_string())
                     .unwrap_or_else(|| "none".into())
             );
-            crate::emit(&s)
+            crate::output::emit(&s)
         }
         FabricCmd::Show { name, json } => {
             let f = resolve(name)?;
@@ -139,7 +139,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                     fabric: &'a Fabric,
                     simulation_si: &'a Material,
                 }
-                return crate::emit(&format!(
+                return crate::output::emit(&format!(
                     "{}\n",
                     serde_json::to_string_pretty(&Show {
                         fabric: &f,
@@ -221,7 +221,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 m.miu,
                 m.smd_m * 1e6
             );
-            crate::emit(&s)
+            crate::output::emit(&s)
         }
         FabricCmd::Test {
             name,
@@ -241,9 +241,9 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 r.params.extend(params);
                 r.curves.extend(curves);
             }
-            if let Some(dir) = out {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("creating {}", dir.display()))?;
+            if let Some(target) = out {
+                let stage = Staged::new(target)?;
+                let dir = stage.dir();
                 for c in &r.curves {
                     let file = format!("{}.svg", c.name.replace(' ', "_"));
                     xy_svg(
@@ -265,10 +265,14 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                         false,
                     )?;
                 }
-                write_atomic(&dir.join("kes.json"), &serde_json::to_string_pretty(&r)?)?;
+                stage.write("kes.json", serde_json::to_string_pretty(&r)?)?;
+                stage.commit()?;
             }
             if *json {
-                return crate::emit(&format!("{}\n", serde_json::to_string_pretty(&r.params)?));
+                return crate::output::emit(&format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&r.params)?
+                ));
             }
             let mut s = format!(
                 "# Virtual KES-F tests: {}\n\n| parameter | measured | recovered | error |\n|---|---|---|---|\n",
@@ -293,7 +297,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 "\nWorst error {:.2} %. Tensile to 500 gf/cm and back, shear ±8°, pure bending ±2.5 1/cm, compression 0.5–50 gf/cm², on the material laws; the bending length is half the overhang of an elastic strip (elastica) whose tip line droops 41.5°, against (B/W)^(1/3). `mesh.*` rows (with --mesh): on the large-scale model's mesh, tensile on a 5 cm sample, shear with the sample's boundary held on the deformation (against the mean of warp and weft: the LSM has one shear angle), pure bending likewise along warp and weft, and the Peirce cantilever along warp and weft without hysteresis (Peirce's relation is elastic).",
                 100.0 * worst
             );
-            crate::emit(&s)
+            crate::output::emit(&s)
         }
         FabricCmd::Import {
             csv,
@@ -317,7 +321,6 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 Some(d) => d.clone(),
                 None => user_dir().context("no user fabric folder (set HAPTEX_FABRICS or HOME)")?,
             };
-            std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
             for (name, _) in &files {
                 let p = dir.join(format!("{name}.toml"));
                 if p.exists() && !force {
@@ -327,10 +330,14 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                     );
                 }
             }
+            // Every file or none: staged, then moved in (the check above keeps --force
+            // the only way to replace a file).
+            let stage = Staged::new(&dir)?;
             for (name, t) in &files {
-                write_atomic(&dir.join(format!("{name}.toml")), t)?;
+                stage.write(&format!("{name}.toml"), t)?;
             }
-            crate::emit(&format!(
+            stage.commit()?;
+            crate::output::emit(&format!(
                 "imported {} fabric(s) into {}\n",
                 files.len(),
                 dir.display()

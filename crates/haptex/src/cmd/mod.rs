@@ -1,0 +1,8 @@
+//! One module per command: each parses its arguments into library calls and renders
+//! the typed result as text, `--json`, or files.
+
+pub mod cloth;
+pub mod design;
+pub mod fabric;
+pub mod fieldtest;
+pub mod identify;

@@ -1,0 +1,256 @@
+//! Everything the commands write: standard output, Markdown tables, and files staged so a
+//! run leaves either all of its files or none.
+//!
+//! A command that writes files opens a [`Staged`] directory next to its target, writes
+//! into it, and calls [`Staged::commit`] when everything succeeded; dropping it without
+//! a commit (an error, a panic) removes what was staged. Single files go through
+//! [`write_atomic`]: a uniquely named temporary in the same directory, created
+//! exclusively, then renamed over the target.
+
+use anyhow::{Context, Result, bail};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Write to stdout; a closed pipe (`haptex design | head`) ends the output quietly.
+pub fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(anyhow::Error::new(e).context("writing to standard output")),
+    }
+}
+
+/// A Markdown table: a header row, the `|---|` rule, then the rows.
+#[derive(Debug, Clone)]
+pub struct MdTable {
+    columns: usize,
+    text: String,
+}
+
+impl MdTable {
+    /// A table with these column headers.
+    pub fn new(header: &[&str]) -> MdTable {
+        let mut t = MdTable {
+            columns: header.len(),
+            text: String::new(),
+        };
+        t.push_cells(header.iter().copied());
+        t.text.push('|');
+        t.text.push_str(&"---|".repeat(header.len()));
+        t.text.push('\n');
+        t
+    }
+
+    fn push_cells<S: AsRef<str>>(&mut self, cells: impl IntoIterator<Item = S>) {
+        self.text.push('|');
+        for c in cells {
+            let _ = write!(self.text, " {} |", c.as_ref());
+        }
+        self.text.push('\n');
+    }
+
+    /// Appends a row; it must have as many cells as the header.
+    pub fn row<S: AsRef<str>>(&mut self, cells: impl IntoIterator<Item = S>) -> &mut MdTable {
+        let cells: Vec<S> = cells.into_iter().collect();
+        debug_assert_eq!(
+            cells.len(),
+            self.columns,
+            "row width differs from the header"
+        );
+        self.push_cells(cells);
+        self
+    }
+
+    /// The table, ending with a newline.
+    pub fn render(&self) -> &str {
+        &self.text
+    }
+}
+
+/// A name no other process or earlier run uses: pid, time and a counter.
+fn unique_suffix() -> String {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    format!(
+        "{}-{nanos}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    )
+}
+
+/// The directory a path lives in (`.` for a bare file name).
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Writes `bytes` to `path` through a fresh temporary file in the same directory
+/// (created exclusively, so no other file is touched), renamed over `path` at the end.
+pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
+    let bytes = bytes.as_ref();
+    use std::io::Write;
+    let name = path
+        .file_name()
+        .with_context(|| format!("{} is not a file path", path.display()))?;
+    let tmp = parent_of(path).join(format!(
+        ".{}.haptex-{}.tmp",
+        name.to_string_lossy(),
+        unique_suffix()
+    ));
+    let result = (|| -> Result<()> {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .with_context(|| format!("creating a temporary file beside {}", path.display()))?;
+        f.write_all(bytes)
+            .with_context(|| format!("writing {}", path.display()))?;
+        f.sync_all()
+            .with_context(|| format!("writing {}", path.display()))?;
+        std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Files staged in a fresh directory beside their target directory, moved into the
+/// target by [`Staged::commit`]; removed on drop if never committed.
+#[derive(Debug)]
+pub struct Staged {
+    target: PathBuf,
+    stage: PathBuf,
+    committed: bool,
+}
+
+impl Staged {
+    /// Opens a staging directory for files that will go into `target`.
+    pub fn new(target: &Path) -> Result<Staged> {
+        let parent = parent_of(target);
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+        let leaf = target.file_name().map(|n| n.to_string_lossy().into_owned());
+        let stage = parent.join(format!(
+            ".{}.haptex-{}.staging",
+            leaf.as_deref().unwrap_or("out"),
+            unique_suffix()
+        ));
+        std::fs::create_dir(&stage)
+            .with_context(|| format!("creating a staging directory beside {}", target.display()))?;
+        Ok(Staged {
+            target: target.to_path_buf(),
+            stage,
+            committed: false,
+        })
+    }
+
+    /// The staging directory: write the files here; they move into the target on commit.
+    pub fn dir(&self) -> &Path {
+        &self.stage
+    }
+
+    /// Writes the file `name` into the staging directory.
+    pub fn write(&self, name: &str, bytes: impl AsRef<[u8]>) -> Result<()> {
+        if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+            bail!("output file name {name:?} is not a plain file name");
+        }
+        std::fs::write(self.stage.join(name), bytes)
+            .with_context(|| format!("writing {name} for {}", self.target.display()))
+    }
+
+    /// Moves every staged file into the target directory (created if missing).
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::create_dir_all(&self.target)
+            .with_context(|| format!("creating {}", self.target.display()))?;
+        let entries = std::fs::read_dir(&self.stage)
+            .with_context(|| format!("reading the staged files for {}", self.target.display()))?;
+        let mut names = Vec::new();
+        for e in entries {
+            let e = e.with_context(|| {
+                format!("reading the staged files for {}", self.target.display())
+            })?;
+            names.push(e.file_name());
+        }
+        names.sort();
+        for f in &names {
+            std::fs::rename(self.stage.join(f), self.target.join(f)).with_context(|| {
+                format!(
+                    "moving {} into {}",
+                    f.to_string_lossy(),
+                    self.target.display()
+                )
+            })?;
+        }
+        self.committed = true;
+        let _ = std::fs::remove_dir_all(&self.stage);
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.stage);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_table_has_a_header_rule_and_rows() {
+        let mut t = MdTable::new(&["a", "b"]);
+        t.row(["1", "2"])
+            .row([String::from("x"), String::from("y")]);
+        assert_eq!(t.render(), "| a | b |\n|---|---|\n| 1 | 2 |\n| x | y |\n");
+    }
+
+    #[test]
+    fn an_uncommitted_stage_leaves_nothing() {
+        let root = std::env::temp_dir().join(format!("haptex-stage-{}", unique_suffix()));
+        let target = root.join("out");
+        {
+            let s = Staged::new(&target).expect("stage");
+            s.write("a.txt", b"a").expect("write");
+        }
+        let left: Vec<_> = std::fs::read_dir(&root).expect("root").flatten().collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+        let s = Staged::new(&target).expect("stage");
+        s.write("a.txt", b"a").expect("write");
+        assert!(s.write("../x", b"x").is_err());
+        s.commit().expect("commit");
+        assert_eq!(std::fs::read(target.join("a.txt")).expect("moved"), b"a");
+        let left: Vec<_> = std::fs::read_dir(&root).expect("root").flatten().collect();
+        assert_eq!(left.len(), 1, "only the target remains: {left:?}");
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn an_atomic_write_touches_no_other_file() {
+        let root = std::env::temp_dir().join(format!("haptex-atomic-{}", unique_suffix()));
+        std::fs::create_dir_all(&root).expect("root");
+        std::fs::write(root.join("keep.tmp"), b"precious").expect("write");
+        write_atomic(&root.join("keep.toml"), b"k = 1\n").expect("atomic");
+        assert_eq!(
+            std::fs::read(root.join("keep.tmp")).expect("kept"),
+            b"precious"
+        );
+        assert_eq!(
+            std::fs::read(root.join("keep.toml")).expect("new"),
+            b"k = 1\n"
+        );
+        assert_eq!(std::fs::read_dir(&root).expect("root").count(), 2);
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}

@@ -1,27 +1,12 @@
 //! One LSM step allocates nothing (checked with a counting global allocator): the LSM
 //! thread runs next to the haptic threads and must not take the allocator's locks.
-#![allow(unsafe_code)] // a GlobalAlloc needs it; the library crates deny unsafe code.
 
 use haptex_cloth::lsm::{Clamp, Cloth};
 use haptex_cloth::{Library, Material};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
+use haptex_testkit::{CountingAlloc, allocations_in};
 
 #[global_allocator]
-static A: Counting = Counting;
+static A: CountingAlloc = CountingAlloc;
 
 #[test]
 fn a_step_does_not_allocate() {
@@ -31,11 +16,11 @@ fn a_step_does_not_allocate() {
     c.step();
     let node = c.node(12, 12).expect("node");
     c.set_force(node, [0.0, 0.0, -0.05]).expect("force");
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for _ in 0..5 {
-        c.step();
-    }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "allocations during five steps");
+    let ((), n) = allocations_in(|| {
+        for _ in 0..5 {
+            c.step();
+        }
+    });
+    assert_eq!(n, 0, "allocations during five steps");
     assert!(c.max_sag() > 1e-4);
 }

@@ -1,0 +1,225 @@
+//! The options of the design procedure (`[design]` in a parameter file) and their checks.
+
+use super::DesignError;
+use crate::search::{FilterSpec, SearchSpace};
+use haptex_lti::Family;
+use serde::{Deserialize, Serialize};
+
+/// Options of the design procedure, overridable from the `[design]` table of a parameter
+/// file. Defaults reproduce the paper's choices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignOptions {
+    /// Allowed lag of `F_V1`, degrees (`φ_P`).
+    pub phi_p_deg: f64,
+    /// Required attenuation of `F_V1` at `s_r`, dB (`A`).
+    pub attenuation_db: f64,
+    /// Velocity-feedback filter `F_V2` (first order) cut-off, Hz.
+    pub fv2_cutoff_hz: f64,
+    /// The paper's `F_V1` family: `chebyshev1`, `butterworth`, `bessel`, `chebyshev2`, `elliptic`.
+    pub fv1_family: String,
+    /// The paper's `F_V1` order.
+    pub fv1_order: usize,
+    /// The paper's `F_V1` ripple (Chebyshev I, elliptic), dB.
+    pub fv1_ripple_db: f64,
+    /// The paper's `F_V1` stop-band depth (Chebyshev II, elliptic), dB.
+    pub fv1_stop_db: f64,
+    /// The paper's `F_V1` cut-off, Hz.
+    pub fv1_cutoff_hz: f64,
+    /// Order of the Butterworth `F_f` (cut-off at `s_u',max`).
+    pub ff_order: usize,
+    /// Force gain `K_f` of the paper's design, m/(s·N).
+    pub k_f: f64,
+    /// Phase margin the margin-based `K_f` must keep for every user, degrees.
+    pub pm_min_deg: f64,
+    /// Gain margin the margin-based `K_f` must keep for every user, dB.
+    pub gm_min_db: f64,
+    /// Control period, s.
+    pub dt_s: f64,
+    /// Number of users in the robustness sweep (log-spaced in `K_u`).
+    pub sweep_points: usize,
+    /// The sweep runs from `human.k_u_min` to this multiple of `human.k_u_max`.
+    pub sweep_beyond_max: f64,
+    /// What the filter search tries.
+    pub search: SearchSpace,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        DesignOptions {
+            phi_p_deg: 60.0,
+            attenuation_db: 30.0,
+            fv2_cutoff_hz: 500.0,
+            fv1_family: "chebyshev1".into(),
+            fv1_order: 3,
+            fv1_ripple_db: 1.0,
+            fv1_stop_db: 40.0,
+            fv1_cutoff_hz: 59.6,
+            ff_order: 2,
+            k_f: 0.52,
+            pm_min_deg: 45.0,
+            gm_min_db: 6.0,
+            dt_s: 1e-3,
+            sweep_points: 12,
+            sweep_beyond_max: 2.0,
+            search: SearchSpace::default(),
+        }
+    }
+}
+
+impl DesignOptions {
+    /// Check ranges; errors name `design.<key>`.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let pos = |key: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(DesignError::Option {
+                    key,
+                    value: v,
+                    why: "it must be finite and > 0",
+                })
+            }
+        };
+        pos("phi_p_deg", self.phi_p_deg)?;
+        if self.phi_p_deg >= 180.0 {
+            return Err(DesignError::Option {
+                key: "phi_p_deg",
+                value: self.phi_p_deg,
+                why: "the allowed lag must be below 180 degrees",
+            });
+        }
+        pos("attenuation_db", self.attenuation_db)?;
+        pos("fv2_cutoff_hz", self.fv2_cutoff_hz)?;
+        pos("fv1_cutoff_hz", self.fv1_cutoff_hz)?;
+        pos("fv1_ripple_db", self.fv1_ripple_db)?;
+        pos("fv1_stop_db", self.fv1_stop_db)?;
+        pos("k_f", self.k_f)?;
+        pos("pm_min_deg", self.pm_min_deg)?;
+        pos("gm_min_db", self.gm_min_db)?;
+        pos("dt_s", self.dt_s)?;
+        pos("sweep_beyond_max", self.sweep_beyond_max)?;
+        if self.sweep_points < 2 || self.sweep_points > 200 {
+            return Err(DesignError::Option {
+                key: "sweep_points",
+                value: self.sweep_points as f64,
+                why: "a sweep needs between 2 and 200 users",
+            });
+        }
+        if self.search.max_order == 0 || self.search.max_order > 12 {
+            return Err(DesignError::Option {
+                key: "search.max_order",
+                value: self.search.max_order as f64,
+                why: "the search tries orders 1 to at most 12",
+            });
+        }
+        for (key, list) in [
+            (
+                "search.chebyshev1_ripples_db",
+                &self.search.chebyshev1_ripples_db,
+            ),
+            (
+                "search.elliptic_ripples_db",
+                &self.search.elliptic_ripples_db,
+            ),
+        ] {
+            if list.len() > 20
+                || list
+                    .iter()
+                    .any(|r| !(r.is_finite() && *r > 0.0 && *r < 20.0))
+            {
+                return Err(DesignError::Option {
+                    key,
+                    value: list
+                        .iter()
+                        .copied()
+                        .find(|r| !(r.is_finite() && *r > 0.0 && *r < 20.0))
+                        .unwrap_or(list.len() as f64),
+                    why: "ripples must be finite, between 0 and 20 dB, at most 20 of them",
+                });
+            }
+        }
+        if self.search.stop_band_extra_db.len() > 20
+            || self
+                .search
+                .stop_band_extra_db
+                .iter()
+                .any(|e| !(e.is_finite() && *e >= 0.0 && *e <= 100.0))
+        {
+            return Err(DesignError::Option {
+                key: "search.stop_band_extra_db",
+                value: self
+                    .search
+                    .stop_band_extra_db
+                    .iter()
+                    .copied()
+                    .find(|e| !(e.is_finite() && *e >= 0.0 && *e <= 100.0))
+                    .unwrap_or(self.search.stop_band_extra_db.len() as f64),
+                why: "extra stop-band depths must be finite, 0 to 100 dB, at most 20 of them",
+            });
+        }
+        if self.fv1_order == 0 || self.fv1_order > haptex_lti::filters::MAX_ORDER {
+            return Err(DesignError::Option {
+                key: "fv1_order",
+                value: self.fv1_order as f64,
+                why: "the order must be between 1 and 24",
+            });
+        }
+        if self.ff_order == 0 || self.ff_order > haptex_lti::filters::MAX_ORDER {
+            return Err(DesignError::Option {
+                key: "ff_order",
+                value: self.ff_order as f64,
+                why: "the order must be between 1 and 24",
+            });
+        }
+        let nyq = 0.5 / self.dt_s;
+        for (key, f) in [
+            ("fv1_cutoff_hz", self.fv1_cutoff_hz),
+            ("fv2_cutoff_hz", self.fv2_cutoff_hz),
+        ] {
+            if f > nyq {
+                return Err(DesignError::Option {
+                    key,
+                    value: f,
+                    why: "the cut-off must not exceed the Nyquist frequency 1/(2 dt_s)",
+                });
+            }
+        }
+        self.paper_family()?;
+        Ok(())
+    }
+
+    fn paper_family(&self) -> Result<Family, DesignError> {
+        Ok(match self.fv1_family.as_str() {
+            "butterworth" => Family::Butterworth,
+            "chebyshev1" => Family::Chebyshev1 {
+                ripple_db: self.fv1_ripple_db,
+            },
+            "chebyshev2" => Family::Chebyshev2 {
+                stop_db: self.fv1_stop_db,
+            },
+            "bessel" => Family::Bessel {
+                norm: haptex_lti::BesselNorm::Phase,
+            },
+            "elliptic" => Family::Elliptic {
+                ripple_db: self.fv1_ripple_db,
+                stop_db: self.fv1_stop_db,
+            },
+            _ => {
+                return Err(DesignError::Infeasible(format!(
+                    "design option `fv1_family` = {:?} is not one of butterworth, chebyshev1, chebyshev2, bessel, elliptic",
+                    self.fv1_family
+                )));
+            }
+        })
+    }
+
+    /// The paper's `F_V1`.
+    pub fn paper_filter(&self) -> Result<FilterSpec, DesignError> {
+        Ok(FilterSpec::new(
+            self.paper_family()?,
+            self.fv1_order,
+            self.fv1_cutoff_hz,
+        ))
+    }
+}

@@ -10,6 +10,7 @@ pub mod fieldtest;
 pub mod paper;
 pub mod params;
 pub mod runtime;
+pub mod sampled;
 pub mod search;
 
 pub use design::{Design, DesignError, DesignKind, DesignOptions, design};

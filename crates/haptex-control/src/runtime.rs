@@ -9,8 +9,9 @@
 //! F_m = K_v · F_V1(v_ref − F_V2(v_m)) · ramp(t)      then clamped to ±force_limit_n
 //! ```
 //!
-//! Filters are the design's, discretised by Tustin (prewarped at their cut-off below
-//! 0.9·Nyquist) and run as second-order sections. A tick allocates nothing, locks nothing
+//! Filters are the design's, discretised by the one rule of [`crate::sampled`] (Tustin,
+//! prewarped at their cut-off below 0.9·Nyquist) that the analysed sampled loops use too,
+//! and run as second-order sections. A tick allocates nothing, locks nothing
 //! and never blocks.
 //!
 //! **Safety**, beyond the paper: a command clamp; a linear ramp-in of the command over
@@ -22,10 +23,9 @@
 //! Every event is logged with its time in a preallocated log.
 
 use crate::design::Design;
-use crate::search::FilterSpec;
+use crate::sampled::SampledFilter;
 use haptex_device::sim::{SensorReading, SensorScale};
-use haptex_lti::filters::{first_order_lowpass, lowpass};
-use haptex_lti::{LtiError, SosFilter, Zpk, hz_to_rad};
+use haptex_lti::{LtiError, SosFilter};
 use serde::{Deserialize, Serialize};
 
 /// Safety settings.
@@ -164,17 +164,6 @@ pub struct TickOutput {
     pub error_n: f64,
 }
 
-/// Discretise a designed filter by Tustin with the design's prewarp rule.
-fn discrete_filter(spec: &FilterSpec, dt: f64) -> Result<SosFilter, LtiError> {
-    let z = lowpass(spec.family, spec.order, hz_to_rad(spec.cutoff_hz))?;
-    sos_of(&z, spec.cutoff_hz, dt)
-}
-
-fn sos_of(z: &Zpk, cutoff_hz: f64, dt: f64) -> Result<SosFilter, LtiError> {
-    let prewarp = (cutoff_hz < 0.9 * 0.5 / dt).then(|| hz_to_rad(cutoff_hz));
-    SosFilter::from_zpk(&z.c2d_tustin(dt, prewarp)?)
-}
-
 impl ForceController {
     /// The controller of a design, with `k_f` overriding the design's force gain if given.
     pub fn from_design(
@@ -184,7 +173,6 @@ impl ForceController {
         safety: SafetyConfig,
     ) -> Result<Self, LtiError> {
         let dt = d.discrete.dt_s;
-        let fv2z = first_order_lowpass(hz_to_rad(d.velocity_loop.fv2_cutoff_hz))?;
         let k_f = k_f.unwrap_or(d.force_loop.k_f);
         if !(k_f.is_finite() && k_f >= 0.0) {
             return Err(LtiError::InvalidParameter {
@@ -197,9 +185,9 @@ impl ForceController {
             k_v: d.velocity_loop.k_v,
             k_f,
             dt,
-            fv1: discrete_filter(&d.velocity_loop.filter, dt)?,
-            fv2: sos_of(&fv2z, d.velocity_loop.fv2_cutoff_hz, dt)?,
-            ff: discrete_filter(&d.force_loop.filter, dt)?,
+            fv1: SampledFilter::of_spec(&d.velocity_loop.filter, dt)?.sos()?,
+            fv2: SampledFilter::first_order(d.velocity_loop.fv2_cutoff_hz, dt)?.sos()?,
+            ff: SampledFilter::of_spec(&d.force_loop.filter, dt)?.sos()?,
             scale,
             safety,
             state: State::Idle,
@@ -351,5 +339,51 @@ impl ForceController {
             error_n: e,
         };
         cmd
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::{DesignKind, DesignOptions, design};
+    use haptex_device::{DeviceParams, HumanParams};
+    use haptex_lti::{Complex64, hz_to_rad};
+
+    /// The filters that run equal, in frequency response, the discrete filters of the
+    /// analysed sampled loop (the transfer functions `design::discrete_loops` chains).
+    #[test]
+    fn runtime_filters_respond_as_the_analysed_ones() {
+        let d = design(
+            &DeviceParams::TABLE1,
+            &HumanParams::TABLE1,
+            &DesignOptions::default(),
+            DesignKind::Paper,
+        )
+        .expect("paper design");
+        let scale = SensorScale {
+            m_per_count: 1e-6,
+            n_per_lsb: 20.0 / 32768.0,
+            adc_min: -32768,
+            adc_max: 32767,
+        };
+        let ctl = ForceController::from_design(&d, None, scale, SafetyConfig::default())
+            .expect("controller");
+        let dt = d.discrete.dt_s;
+        let analysed = [
+            SampledFilter::of_spec(&d.velocity_loop.filter, dt).expect("F_V1"),
+            SampledFilter::first_order(d.velocity_loop.fv2_cutoff_hz, dt).expect("F_V2"),
+            SampledFilter::of_spec(&d.force_loop.filter, dt).expect("F_f"),
+        ];
+        let running = [&ctl.fv1, &ctl.fv2, &ctl.ff];
+        for (a, r) in analysed.iter().zip(running) {
+            let tf = a.tf().expect("discrete tf");
+            for f_hz in [0.1, 1.0, 7.0, 30.0, 59.6, 120.0, 300.0, 480.0] {
+                let w = hz_to_rad(f_hz);
+                let z = Complex64::from_polar(1.0, w * dt);
+                let (ha, hr) = (tf.freq(w), r.freq_z(z));
+                let rel = (ha - hr).norm() / ha.norm().max(1e-12);
+                assert!(rel < 1e-8, "{f_hz} Hz: analysed {ha}, running {hr}");
+            }
+        }
     }
 }

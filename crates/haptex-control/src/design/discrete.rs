@@ -2,11 +2,11 @@
 //! `(z−1)/(T z)`, one sample of computation delay, Tustin filters.
 
 use super::DesignError;
-use super::loops::{LoopMargins, closed_bandwidth, critical_gain, loop_margins, scaled, tf_of};
+use super::loops::{LoopMargins, closed_bandwidth, critical_gain, loop_margins, scaled};
+use crate::sampled::SampledFilter;
 use crate::search::FilterSpec;
 use haptex_device::Plant;
 use haptex_lti::discretize::{Method, c2d};
-use haptex_lti::filters::first_order_lowpass;
 use haptex_lti::tf::Block;
 use haptex_lti::{Tf, hz_to_rad};
 use serde::Serialize;
@@ -28,39 +28,6 @@ pub struct DiscreteLoops {
     pub filter_discretisation: Vec<String>,
 }
 
-/// The prewarp frequency for a filter with this cut-off: the cut-off itself when it lies
-/// below 0.9·Nyquist, none above.
-pub(super) fn tustin_prewarp(cutoff_hz: f64, dt: f64) -> Option<f64> {
-    (cutoff_hz < 0.9 * 0.5 / dt).then(|| hz_to_rad(cutoff_hz))
-}
-
-/// Discretise a filter by Tustin, prewarped at its cut-off when that lies below 0.9·Nyquist.
-pub(super) fn tustin_filter(
-    tf: &Tf,
-    cutoff_hz: f64,
-    dt: f64,
-    name: &str,
-    notes: &mut Vec<String>,
-) -> Result<Tf, DesignError> {
-    let nyq = 0.5 / dt;
-    let prewarp = if cutoff_hz < 0.9 * nyq {
-        notes.push(format!("{name}: Tustin prewarped at {cutoff_hz:.3} Hz"));
-        Some(hz_to_rad(cutoff_hz))
-    } else {
-        notes.push(format!(
-            "{name}: plain Tustin (cut-off {cutoff_hz:.1} Hz is too close to Nyquist {nyq:.0} Hz to prewarp)"
-        ));
-        None
-    };
-    Ok(c2d(
-        tf,
-        dt,
-        Method::Tustin {
-            prewarp_rad_s: prewarp,
-        },
-    )?)
-}
-
 /// The sampled loops of one plant: `L_vd` and `L_fd` for `K_f = 1`.
 pub(super) struct DiscreteBlocks {
     pub(super) l_vd: Block,
@@ -80,17 +47,11 @@ pub(super) fn discrete_blocks(
     k_v: f64,
     dt: f64,
 ) -> Result<DiscreteBlocks, DesignError> {
-    let mut notes = Vec::new();
-    let fv1 = tustin_filter(
-        &tf_of(fv1_spec)?,
-        fv1_spec.cutoff_hz,
-        dt,
-        "F_V1",
-        &mut notes,
-    )?;
-    let fv2c = first_order_lowpass(hz_to_rad(fv2_cutoff_hz))?.to_tf()?;
-    let fv2 = tustin_filter(&fv2c, fv2_cutoff_hz, dt, "F_V2", &mut notes)?;
-    let ff = tustin_filter(&tf_of(ff_spec)?, ff_spec.cutoff_hz, dt, "F_f", &mut notes)?;
+    let fv1s = SampledFilter::of_spec(fv1_spec, dt)?;
+    let fv2s = SampledFilter::first_order(fv2_cutoff_hz, dt)?;
+    let ffs = SampledFilter::of_spec(ff_spec, dt)?;
+    let mut notes = vec![fv1s.note("F_V1"), fv2s.note("F_V2"), ffs.note("F_f")];
+    let (fv1, fv2, ff) = (fv1s.tf()?, fv2s.tf()?, ffs.tf()?);
     notes.push("plants: zero-order hold of X_m/F_m and F_u/F_m".into());
     notes.push("encoder differentiation (z-1)/(T z); one sample of delay on F_m".into());
     let p_xd = c2d(&plant.xm_over_fm()?, dt, Method::Zoh)?;

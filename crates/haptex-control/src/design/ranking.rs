@@ -1,13 +1,13 @@
 //! The ranked filter search: every candidate of [`crate::search`] judged as `F_V1` of the
 //! design plant, continuous and sampled.
 
-use super::discrete::{discrete_grid, tustin_filter, tustin_prewarp};
-use super::loops::{LoopMargins, closed_loop_stable, design_grid, tf_of};
+use super::discrete::discrete_grid;
+use super::loops::{LoopMargins, closed_loop_stable, design_grid};
 use super::{DesignError, DesignOptions};
+use crate::sampled::SampledFilter;
 use crate::search::{Candidate, filter_search};
 use haptex_device::{DeviceParams, HumanParams, Plant};
 use haptex_lti::discretize::{Method, c2d};
-use haptex_lti::filters::{first_order_lowpass, lowpass};
 use haptex_lti::freq::margins_from_samples;
 use haptex_lti::freq::sample;
 use haptex_lti::tf::Block;
@@ -61,9 +61,9 @@ struct RankContext {
 impl RankContext {
     fn new(plant: Plant, opts: &DesignOptions) -> Result<Self, DesignError> {
         let dt = opts.dt_s;
-        let fv2 = first_order_lowpass(hz_to_rad(opts.fv2_cutoff_hz))?.to_tf()?;
-        let mut notes = Vec::new();
-        let fv2d = tustin_filter(&fv2, opts.fv2_cutoff_hz, dt, "F_V2", &mut notes)?;
+        let fv2s = SampledFilter::first_order(opts.fv2_cutoff_hz, dt)?;
+        let fv2 = fv2s.continuous().to_tf()?;
+        let fv2d = fv2s.tf()?;
         let p_xd = c2d(&plant.xm_over_fm()?, dt, Method::Zoh)?;
         let diff = Tf::discrete(vec![1.0 / dt, -1.0 / dt], vec![1.0, 0.0], dt)?;
         let p_v = Block::Tf(plant.vm_over_fm()?);
@@ -111,16 +111,13 @@ fn rank_candidate(
     opts: &DesignOptions,
 ) -> Result<RankedCandidate, DesignError> {
     let plant = &ctx.plant;
-    let fv1 = tf_of(&c.filter)?;
+    let fv1s = SampledFilter::of_spec(&c.filter, opts.dt_s)?;
+    let fv1_zpk = fv1s.continuous();
+    let fv1 = fv1_zpk.to_tf()?;
     let k_v = plant.m_tot() * hz_to_rad(c.s_p_hz);
     let l_v = Block::Tf(fv1.scale(k_v))
         .then(Block::Tf(ctx.fv2.clone()))
         .then(ctx.p_v.clone());
-    let fv1_zpk = lowpass(
-        c.filter.family,
-        c.filter.order,
-        hz_to_rad(c.filter.cutoff_hz),
-    )?;
     let samples: Vec<Complex64> = ctx
         .grid
         .iter()
@@ -141,12 +138,11 @@ fn rank_candidate(
     }
     margin_problems("continuous", &m, opts, &mut why);
     // The same loop as it runs.
-    let mut notes = Vec::new();
-    let fv1d = tustin_filter(&fv1, c.filter.cutoff_hz, opts.dt_s, "F_V1", &mut notes)?;
+    let fv1d = fv1s.tf()?;
     let l_vd = Block::Tf(ctx.delay.clone())
         .then(Block::Tf(fv1d.scale(k_v)))
         .then(ctx.fb_d.clone());
-    let fv1d_zpk = fv1_zpk.c2d_tustin(opts.dt_s, tustin_prewarp(c.filter.cutoff_hz, opts.dt_s))?;
+    let fv1d_zpk = fv1s.zpk()?;
     let samples_d: Vec<Complex64> = ctx
         .grid_d
         .iter()

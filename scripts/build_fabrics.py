@@ -3,8 +3,8 @@
 
 What it writes
 --------------
-One TOML file per fabric into ``crates/haptex-cloth/fabrics/<name>.toml`` in the
-format ``haptex-fabric/1`` described in ``crates/haptex-cloth/fabrics/FORMAT.md``.
+One TOML file per fabric into ``crates/haptex-fabric/fabrics/<name>.toml`` in the
+format ``haptex-fabric/1`` described in ``crates/haptex-fabric/fabrics/FORMAT.md``.
 It also writes ``example-import.csv`` there (two library denims, measured cells
 only, as a lab would give them).  FORMAT.md, SOURCES.md are written by hand.
 Every number in those files comes from the data tables in THIS script, each
@@ -84,7 +84,7 @@ from pathlib import Path
 from statistics import median
 
 REPO = Path(__file__).resolve().parent.parent
-LIB_DIR = REPO / "crates" / "haptex-cloth" / "fabrics"
+LIB_DIR = REPO / "crates" / "haptex-fabric" / "fabrics"
 FORMAT_ID = "haptex-fabric/1"
 
 GF_PER_CM_IN_N_PER_M = 0.980665  # 1 gf/cm in N/m

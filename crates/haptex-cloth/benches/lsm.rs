@@ -1,7 +1,7 @@
 //! One 40 ms LSM step per grid size (a settling cloth, the default solver iterations).
 use criterion::{Criterion, criterion_group, criterion_main};
 use haptex_cloth::lsm::{Clamp, Cloth};
-use haptex_cloth::{Library, Material};
+use haptex_fabric::{Library, Material};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

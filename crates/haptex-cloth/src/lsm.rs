@@ -6,7 +6,7 @@
 //! **Energies.** Per triangle of rest area `A`, with the (linear in the nodes) warp and
 //! weft vectors `a = F e_u`, `b = F e_v` of the deformation gradient `F`:
 //! tensile `A [W_u(|a|−1) + W_v(|b|−1)]` from the KES-F loading curves
-//! ([`crate::material::Tensile`]); shear by the two diagonal vectors
+//! ([`haptex_fabric::material::Tensile`]); shear by the two diagonal vectors
 //! `d± = F (e_u ± e_v)/√2`, springs of stiffness `2G`, `A G (ε₊² + ε₋²)` (which is
 //! `A G γ²/2` for a small shear angle γ, `ε± = ±γ/2`); bending by the quadratic bending
 //! model (Bergou et al. 2006), an energy `½ xᵀ Q x` with a constant matrix `Q` built from
@@ -45,7 +45,7 @@
 //! the history is frozen, so each step is still the minimisation of a fixed potential.
 //!
 //! **Shear and bending hysteresis (2HG, 2HG5, 2HB).** Jenkins elements (a spring `k_h` in
-//! series with a slider of threshold `h`, [`crate::material`]) on each triangle's shear angle
+//! series with a slider of threshold `h`, [`haptex_fabric::material`]) on each triangle's shear angle
 //! `γ = |d₊| − |d₋|` and on each hinge's vector `v`. Within a step the slider's slip is
 //! implicit and its previous value frozen, which makes the element's contribution the
 //! incremental potential `min_{s'} ½ k_h (u − s')² + h|s'|` of its elongation `u` past the
@@ -76,7 +76,7 @@
 // Loops over the three coordinates index several arrays at once; ranges read clearest.
 #![allow(clippy::needless_range_loop)]
 
-use crate::material::Material;
+use haptex_fabric::material::Material;
 use serde::Serialize;
 
 /// How the cloth is held on its stand.
@@ -457,7 +457,7 @@ impl PowerTable {
 }
 
 /// The loading law of a tensile direction, `T = T_m [(1−α) rⁿ + α r]`, `r = ε/ε_m`, and its
-/// work `W = ε_m ∫₀ʳ T dr`, as in [`crate::material::Tensile`]. The local step evaluates
+/// work `W = ε_m ∫₀ʳ T dr`, as in [`haptex_fabric::material::Tensile`]. The local step evaluates
 /// it for every tensile term on every iteration, so the power part comes from a
 /// [`PowerTable`] (no `powf` per term); the linear part is exact. Compression (the small
 /// linear part) and strains beyond 1.5 EMT use the formula.
@@ -473,13 +473,13 @@ struct Law {
 }
 
 impl Law {
-    fn new(t: &crate::material::Tensile) -> Law {
+    fn new(t: &haptex_fabric::material::Tensile) -> Law {
         Law {
             inv_eps: 1.0 / t.eps_m,
             eps: t.eps_m,
             n: t.n,
-            a: t.t_m * (1.0 - crate::material::ALPHA),
-            b: t.t_m * crate::material::ALPHA,
+            a: t.t_m * (1.0 - haptex_fabric::material::ALPHA),
+            b: t.t_m * haptex_fabric::material::ALPHA,
             power: PowerTable::new(t.n, U_MAX),
         }
     }
@@ -515,7 +515,7 @@ impl Law {
 /// The unloading branch of a tensile direction, normalised: from the largest strain
 /// reached `ε_r` (tension `T_r`), `T_U = T_r xᵐ` with `x = ε/ε_r`, whose work below `ε_r` is
 /// `T_r ε_r x^{m+1}/(m+1)`. `m = (n+1)/RT − 1` makes the recovered work RT of the loading
-/// work for the power part of the law; [`crate::material::Tensile::tension`] also counts
+/// work for the power part of the law; [`haptex_fabric::material::Tensile::tension`] also counts
 /// the 2 % linear share in `m`, which moves it by about 1 %. One [`PowerTable`] per
 /// direction, shared by every term.
 #[derive(Clone, Debug)]
@@ -525,7 +525,7 @@ struct Unload {
 }
 
 impl Unload {
-    fn new(t: &crate::material::Tensile) -> Unload {
+    fn new(t: &haptex_fabric::material::Tensile) -> Unload {
         let m = ((t.n + 1.0) / t.rt.max(1e-3) - 1.0).max(0.0);
         Unload {
             m,
@@ -623,7 +623,7 @@ pub struct Cloth {
     hist: Vec<[History; 2]>,
     /// Shear Jenkins element per triangle (2HG, 2HG5).
     slips: Vec<Slip>,
-    shear: crate::material::Shear,
+    shear: haptex_fabric::material::Shear,
     /// Stick stiffness `k_h` of the shear elements, N/m per radian.
     k_shear: f64,
     /// Bending Jenkins element per hinge (2HB): the slip vector in the hinge's `v` space,
@@ -730,11 +730,11 @@ impl Cloth {
         let tf = &mat.tensile_weft;
         // System stiffness of the tensile terms: the loading tangent at 1 % strain or at
         // EMT/10, whichever is larger (the settling strains lie far below EMT).
-        let k_of = |t: &crate::material::Tensile| {
+        let k_of = |t: &haptex_fabric::material::Tensile| {
             let e = (0.01f64).max(t.eps_m / 10.0).min(t.eps_m);
             let d = 1e-6 * t.eps_m;
             ((t.loading(e + d) - t.loading(e - d)) / (2.0 * d))
-                .max(t.t_m * crate::material::ALPHA / t.eps_m)
+                .max(t.t_m * haptex_fabric::material::ALPHA / t.eps_m)
         };
         let (kw, kf) = (k_of(tw), k_of(tf));
         let kd = 2.0 * mat.shear.g;
@@ -1993,7 +1993,7 @@ fn hinge_energy(hg: &Hinge, shapes: &[[f64; 4]], x: &[[f64; 3]]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Library, Material};
+    use haptex_fabric::{Library, Material};
 
     /// A hinge's vector `v` at the current positions and its bending threshold `r`.
     fn hinge_vector(c: &Cloth, hg: &Hinge) -> ([f64; 3], f64) {

@@ -1,4 +1,4 @@
-//! Virtual KES-F tests on the large-scale model's mesh: the tests of [`crate::kes`] run on
+//! Virtual KES-F tests on the large-scale model's mesh: the tests of [`haptex_fabric::kes`] run on
 //! the material laws; these run on the discretised cloth the LSM simulates, so they check
 //! the mesh, its calibration and the solver together.
 //!
@@ -18,7 +18,7 @@
 //!   at each end, as clamps), read against that direction's B and 2HB. The force per
 //!   width is the virtual work of the held nodes' reactions along the deformation,
 //!   `τ = Σ f_k·∂x_k/∂φ / A` (`M = Σ f_k·∂x_k/∂κ / A`), and the loops are read as in
-//!   [`crate::kes`].
+//!   [`haptex_fabric::kes`].
 //! - Peirce cantilever: a cloth clamped along one edge (two lines of nodes held) droops
 //!   under its weight; the overhang whose tip line (clamp to the middle of the free edge)
 //!   droops 41.5° is found by bisection, and the bending length is half of it, against
@@ -27,10 +27,10 @@
 //!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
 //!   on how the strip was pushed over the edge.
 
-use crate::kes::{Curve, Recovered};
 use crate::lsm::{Clamp, Cloth};
-use crate::material::Material;
-use crate::units::*;
+use haptex_fabric::kes::{Curve, Recovered};
+use haptex_fabric::material::Material;
+use haptex_fabric::units::*;
 
 /// Nodes per side of the test meshes.
 pub const GRID: usize = 21;
@@ -125,7 +125,7 @@ fn boundary_cycle(
     a: f64,
     steps: usize,
     dynamic: bool,
-) -> Result<(crate::kes::Branch, crate::kes::Branch), String> {
+) -> Result<(haptex_fabric::kes::Branch, haptex_fabric::kes::Branch), String> {
     let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
     c.set_gravity(0.0)?;
     // The ends across `axis` hold two node lines each, as clamps: one line is a pin for
@@ -178,7 +178,7 @@ fn boundary_cycle(
             f64::NAN
         })
     };
-    let loops = crate::kes::cycle(a, steps, &mut force);
+    let loops = haptex_fabric::kes::cycle(a, steps, &mut force);
     match err {
         Some(e) => Err(e),
         None => Ok(loops),
@@ -205,7 +205,7 @@ fn shear_run(m: &Material, n: usize, dynamic: bool) -> Result<LoopResult<3>, Str
             .collect()
     };
     let (dk, uk) = (k(&down), k(&up));
-    let (g, w05, w5) = crate::kes::read_loop(&dk, &uk, 0.5, 5.0, 0.5, 5.0);
+    let (g, w05, w5) = haptex_fabric::kes::read_loop(&dk, &uk, 0.5, 5.0, 0.5, 5.0);
     let mut curve = dk;
     curve.extend(uk);
     Ok(([g, w05, w5], curve))
@@ -240,7 +240,7 @@ pub fn bending(m: &Material, warp: bool, n: usize) -> Result<LoopResult<2>, Stri
             .collect()
     };
     let (dk, uk) = (k(&down), k(&up));
-    let (b, w1, _) = crate::kes::read_loop(&dk, &uk, 0.5, 1.5, 1.0, 1.0);
+    let (b, w1, _) = haptex_fabric::kes::read_loop(&dk, &uk, 0.5, 1.5, 1.0, 1.0);
     let mut curve = dk;
     curve.extend(uk);
     Ok(([b, w1], curve))
@@ -298,9 +298,9 @@ pub fn bending_length(m: &Material, warp: bool, n: usize) -> Result<f64, String>
     Ok(0.25 * (lo + hi))
 }
 
-/// Every mesh test of a fabric: parameters keyed like [`crate::kes::KesReport`] with a
+/// Every mesh test of a fabric: parameters keyed like [`haptex_fabric::kes::KesReport`] with a
 /// `mesh.` prefix, and the tensile curves.
-pub fn run(f: &crate::Fabric, n: usize) -> Result<MeshReport, String> {
+pub fn run(f: &haptex_fabric::Fabric, n: usize) -> Result<MeshReport, String> {
     let m = Material::from_fabric(f);
     let mut params = Vec::new();
     let mut curves = Vec::new();
@@ -361,7 +361,7 @@ mod tests {
     fn the_dynamic_shear_loop_is_the_quasi_static_one() {
         // The same cycle driven by 40 ms time steps (8° in 6.4 s, slow against the sample's
         // modes) instead of static solves: the slips follow the same return map.
-        let lib = crate::Library::embedded().expect("library");
+        let lib = haptex_fabric::Library::embedded().expect("library");
         let m = Material::from_fabric(&lib.get("royal-target").expect("fabric"));
         let (a, _) = shear_run(&m, 9, false).expect("static");
         let (b, _) = shear_run(&m, 9, true).expect("dynamic");

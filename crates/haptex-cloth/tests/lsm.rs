@@ -2,7 +2,7 @@
 //! sag converges under refinement, and nothing blows up.
 
 use haptex_cloth::lsm::{Clamp, Cloth};
-use haptex_cloth::{Library, Material};
+use haptex_fabric::{Library, Material};
 
 fn material(name: &str) -> Material {
     Material::from_fabric(&Library::embedded().expect("lib").get(name).expect("fabric"))

@@ -2,7 +2,7 @@
 //! thread runs next to the haptic threads and must not take the allocator's locks.
 
 use haptex_cloth::lsm::{Clamp, Cloth};
-use haptex_cloth::{Library, Material};
+use haptex_fabric::{Library, Material};
 use haptex_testkit::{CountingAlloc, allocations_in};
 
 #[global_allocator]

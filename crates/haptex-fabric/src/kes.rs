@@ -140,11 +140,11 @@ pub fn tensile_test(t: &Tensile) -> ([f64; 4], Vec<(f64, f64)>) {
 }
 
 /// A branch of a test curve, (x, y) points.
-pub(crate) type Branch = Vec<(f64, f64)>;
+pub type Branch = Vec<(f64, f64)>;
 
 /// A symmetric cycle 0 → +a → −a → +a of a hysteretic law; returns the branch going down
 /// (+a → −a) and the branch going up (−a → +a).
-pub(crate) fn cycle(a: f64, steps: usize, mut f: impl FnMut(f64) -> f64) -> (Branch, Branch) {
+pub fn cycle(a: f64, steps: usize, mut f: impl FnMut(f64) -> f64) -> (Branch, Branch) {
     let dx = a / steps as f64;
     for i in 0..=steps {
         f(i as f64 * dx);
@@ -166,7 +166,7 @@ pub(crate) fn cycle(a: f64, steps: usize, mut f: impl FnMut(f64) -> f64) -> (Bra
 
 /// Mean slope of both branches between `lo` and `hi` on both sides, and loop widths at `w1`
 /// and `w2` (averaged over ±).
-pub(crate) fn read_loop(
+pub fn read_loop(
     down: &[(f64, f64)],
     up: &[(f64, f64)],
     lo: f64,

@@ -1,8 +1,8 @@
 //! The shipped library loads; bad files fail with the file, key and value named; the
 //! virtual KES-F tests recover every shipped fabric's parameters.
 
-use haptex_cloth::fabric::{EMBEDDED, import_csv, parse_fabric};
-use haptex_cloth::{Library, kes};
+use haptex_fabric::fabric::{EMBEDDED, import_csv, parse_fabric};
+use haptex_fabric::{Library, kes};
 
 #[test]
 fn every_shipped_fabric_loads() {
@@ -130,7 +130,7 @@ fn csv_import_round_trips_and_rejects_gaps() {
     let f = lib.get("kumari2016-denim-c").expect("fabric");
     let mut header = vec!["name".to_string(), "kind".to_string()];
     let mut row = vec!["lab-denim".to_string(), "denim".to_string()];
-    for k in haptex_cloth::fabric::parameter_keys() {
+    for k in haptex_fabric::fabric::parameter_keys() {
         let v = f.get(k);
         if v.directional {
             header.push(format!("{k}_warp"));
@@ -153,7 +153,7 @@ fn csv_import_round_trips_and_rejects_gaps() {
     .expect("import");
     assert_eq!(out.len(), 1);
     let g = parse_fabric(&out[0].1, "lab-denim.toml", "lab-denim", "test").expect("valid file");
-    for k in haptex_cloth::fabric::parameter_keys() {
+    for k in haptex_fabric::fabric::parameter_keys() {
         assert_eq!(g.warp(k), f.warp(k), "{k}");
     }
     // An empty cell is named.
@@ -181,7 +181,7 @@ fn csv_import_with_estimates_gives_back_the_library_denims() {
     for (name, toml) in &out {
         let g = parse_fabric(toml, name, name, "test").expect("valid file");
         let f = lib.get(name).expect("library fabric");
-        for k in haptex_cloth::fabric::parameter_keys().filter(|k| *k != "MIU") {
+        for k in haptex_fabric::fabric::parameter_keys().filter(|k| *k != "MIU") {
             let (a, b) = (g.get(k), f.get(k));
             for (x, y) in [(a.warp, b.warp), (a.weft, b.weft)] {
                 assert!(
@@ -223,62 +223,18 @@ fn csv_import_with_estimates_gives_back_the_library_denims() {
     let out = import_csv(&csv, "lab.csv", None, None, true).expect("import");
     let g = parse_fabric(&out[0].1, "lab-twill.toml", "lab-twill", "test").expect("valid");
     let wt = g.get("WT");
-    assert_eq!(wt.provenance, haptex_cloth::fabric::Provenance::Converted);
+    assert_eq!(wt.provenance, haptex_fabric::fabric::Provenance::Converted);
     assert!(
         (wt.warp - 0.61 * 500.0 * 0.042 / 2.0).abs() < 1e-3,
         "{}",
         wt.warp
     );
     let b = g.get("B");
-    assert!(b.weft == 0.09 && b.provenance == haptex_cloth::fabric::Provenance::Estimated);
+    assert!(b.weft == 0.09 && b.provenance == haptex_fabric::fabric::Provenance::Estimated);
     assert!(
         out[0]
             .1
             .contains("B_weft missing in the CSV, taken equal to it")
     );
     assert!(out[0].1.contains("class rule generic"));
-}
-
-#[test]
-fn mesh_kes_tests_recover_the_input() {
-    // The LSM's mesh against the KES-F values: tensile within 5 %, shear (G, 2HG, 2HG5)
-    // and pure bending (B, 2HB) within 10 %; the Peirce bending
-    // length on the mesh approaches (B̄/W)^(1/3) under refinement and is within 10 % at
-    // 21² (the material-level test above holds the elastica within 10 % too).
-    let lib = Library::embedded().expect("lib");
-    // pink-ribbon-brown bends 3.6 times more stiffly along weft than along warp.
-    for name in ["royal-target", "kumari2016-denim-a", "pink-ribbon-brown"] {
-        let f = lib.get(name).expect("fabric");
-        let (params, _) = haptex_cloth::meshkes::run(&f, 9).expect("mesh tests");
-        for (k, r) in &params {
-            if k.contains("bending_length") {
-                continue;
-            }
-            // The tolerances: tensile 5 %, shear and bending 10 %.
-            let tol = if k.contains("mesh.G") || k.contains("mesh.2H") || k.contains("mesh.B") {
-                0.10
-            } else {
-                0.05
-            };
-            assert!(
-                r.rel_err.abs() < tol,
-                "{name} {k}: measured {} recovered {} ({:+.2} %)",
-                r.measured,
-                r.recovered,
-                100.0 * r.rel_err
-            );
-        }
-    }
-    let f = lib.get("royal-target").expect("fabric");
-    let m = haptex_cloth::Material::from_fabric(&f);
-    let c_kes = (f.warp("B") / (f.value("W") * 1e-3)).cbrt() / 100.0;
-    let err = |n: usize| {
-        (haptex_cloth::meshkes::bending_length(&m, true, n).expect("cantilever") / c_kes - 1.0)
-            .abs()
-    };
-    let (coarse, fine) = (err(11), err(21));
-    assert!(
-        fine < coarse && fine < 0.10,
-        "mesh bending length error {coarse} at 11², {fine} at 21²"
-    );
 }

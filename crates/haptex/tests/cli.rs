@@ -560,7 +560,7 @@ fn fabric_test_mesh_rows() {
 fn fabric_import_estimates_only_when_asked() {
     let csv = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../haptex-cloth/fabrics/example-import.csv"
+        "/../haptex-fabric/fabrics/example-import.csv"
     );
     let dir = tmpdir("import");
     let out_dir = dir.join("fabrics");

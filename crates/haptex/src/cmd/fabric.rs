@@ -3,8 +3,8 @@
 use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
-use haptex_cloth::fabric::{Fabric, Library, import_csv, parameter_keys, unit_of, user_dir};
-use haptex_cloth::{Material, kes};
+use haptex_fabric::fabric::{Fabric, Library, import_csv, parameter_keys, unit_of, user_dir};
+use haptex_fabric::{Material, kes};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -123,7 +123,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 s,
                 "\n{} fabrics ({} shipped; user folder: {}).",
                 v.len(),
-                haptex_cloth::fabric::EMBEDDED.len(),
+                haptex_fabric::fabric::EMBEDDED.len(),
                 user_dir()
                     .map(|d| d.display().to_string())
                     .unwrap_or_else(|| "none".into())

@@ -18,11 +18,13 @@
 //! resistive force is taken from the two directions, `(F̄_u(−v) − F̄_u(+v)) / 2v`, which
 //! cancels the static part.
 
-use crate::design::Design;
+use crate::design::{Design, DesignError};
 use crate::runtime::{ForceController, SafetyConfig};
-use haptex_device::sim::{Device, InjectedFault, SimConfig, SimulatedDevice};
-use haptex_device::{DeviceParams, Finger};
+use haptex_device::sim::{Device, DeviceError, InjectedFault, SimConfig, SimulatedDevice};
+use haptex_device::{DeviceParams, Finger, ParamError};
+use haptex_lti::LtiError;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 /// The motion of the virtual user.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,6 +54,135 @@ impl Default for Profile {
     }
 }
 
+/// A field of [`Profile`], as named in errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ProfileField {
+    /// `velocity_mps`.
+    Velocity,
+    /// `amplitude_m`.
+    Amplitude,
+    /// `rest_s`.
+    Rest,
+    /// `ramp_s`.
+    Ramp,
+    /// `cycles`.
+    Cycles,
+}
+
+impl ProfileField {
+    /// The field's name in [`Profile`].
+    pub fn key(self) -> &'static str {
+        match self {
+            ProfileField::Velocity => "velocity_mps",
+            ProfileField::Amplitude => "amplitude_m",
+            ProfileField::Rest => "rest_s",
+            ProfileField::Ramp => "ramp_s",
+            ProfileField::Cycles => "cycles",
+        }
+    }
+}
+
+/// A motion profile out of range; each names the field and the value.
+#[derive(Clone, Debug, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ProfileError {
+    /// A value that must be finite and positive.
+    #[error("{}", self.describe(&format!("profile.{}", field.key())))]
+    NotPositive {
+        /// Which.
+        field: ProfileField,
+        /// The value given.
+        value: f64,
+    },
+    /// Faster than a finger moves.
+    #[error("{}", self.describe("profile.velocity_mps"))]
+    TooFast {
+        /// The speed given, m/s.
+        velocity_mps: f64,
+    },
+    /// A stroke beyond one arm's workspace.
+    #[error("{}", self.describe("profile.amplitude_m"))]
+    TooLong {
+        /// The stroke given, m.
+        amplitude_m: f64,
+    },
+    /// A stroke too short to reach the cruise speed within the ramp time.
+    #[error("{}", self.describe("profile.amplitude_m"))]
+    TooShort {
+        /// The stroke given, m.
+        amplitude_m: f64,
+        /// The cruise speed, m/s.
+        velocity_mps: f64,
+        /// The shortest stroke that reaches it, m.
+        needed_m: f64,
+    },
+    /// Too few or too many cycles.
+    #[error("{}", self.describe("profile.cycles"))]
+    Cycles {
+        /// The number given.
+        cycles: usize,
+    },
+}
+
+impl ProfileError {
+    /// The field at fault.
+    pub fn field(&self) -> ProfileField {
+        match self {
+            ProfileError::NotPositive { field, .. } => *field,
+            ProfileError::TooFast { .. } => ProfileField::Velocity,
+            ProfileError::TooLong { .. } | ProfileError::TooShort { .. } => ProfileField::Amplitude,
+            ProfileError::Cycles { .. } => ProfileField::Cycles,
+        }
+    }
+
+    /// The message with the field called `name` (a command names its flag).
+    pub fn describe(&self, name: &str) -> String {
+        match self {
+            ProfileError::NotPositive { value, .. } => {
+                format!("{name} = {value} is invalid: it must be finite and > 0")
+            }
+            ProfileError::TooFast { velocity_mps } => {
+                format!("{name} = {velocity_mps} m/s is beyond what a finger does (at most 2 m/s)")
+            }
+            ProfileError::TooLong { amplitude_m } => format!(
+                "{name} = {amplitude_m} m is beyond the workspace of one arm (at most 0.5 m)"
+            ),
+            ProfileError::TooShort {
+                amplitude_m,
+                velocity_mps,
+                needed_m,
+            } => format!(
+                "{name} = {amplitude_m} m is too short to reach {velocity_mps} m/s (needs at least {needed_m} m)"
+            ),
+            ProfileError::Cycles { cycles } => {
+                format!("{name} = {cycles} must be between 1 and 100")
+            }
+        }
+    }
+}
+
+/// Errors of a field-test run.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum FieldTestError {
+    /// The design, or a controller setting, is invalid.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The simulated device's parameters are invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The controller's filters could not be built.
+    #[error(transparent)]
+    Lti(#[from] LtiError),
+    /// The device refused a read or a command.
+    #[error(transparent)]
+    Device(#[from] DeviceError),
+    /// The motion profile is out of range.
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+}
+
 /// Phase of the profile at a time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -67,46 +198,41 @@ pub enum Phase {
 }
 
 impl Profile {
-    /// Check the values; errors name the flag.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+    /// Check the values; errors name the field ([`ProfileError::describe`] renders them
+    /// under another name, e.g. a command-line flag).
+    pub fn validate(&self) -> Result<(), ProfileError> {
+        let pos = |field: ProfileField, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(format!(
-                    "{name} = {v} is invalid: it must be finite and > 0"
-                ))
+                Err(ProfileError::NotPositive { field, value })
             }
         };
-        pos("--velocity", self.velocity_mps)?;
-        pos("--amplitude", self.amplitude_m)?;
-        pos("--rest", self.rest_s)?;
-        pos("ramp time", self.ramp_s)?;
+        pos(ProfileField::Velocity, self.velocity_mps)?;
+        pos(ProfileField::Amplitude, self.amplitude_m)?;
+        pos(ProfileField::Rest, self.rest_s)?;
+        pos(ProfileField::Ramp, self.ramp_s)?;
         if self.velocity_mps > 2.0 {
-            return Err(format!(
-                "--velocity = {} m/s is beyond what a finger does (at most 2 m/s)",
-                self.velocity_mps
-            ));
+            return Err(ProfileError::TooFast {
+                velocity_mps: self.velocity_mps,
+            });
         }
         if self.amplitude_m > 0.5 {
-            return Err(format!(
-                "--amplitude = {} m is beyond the workspace of one arm (at most 0.5 m)",
-                self.amplitude_m
-            ));
+            return Err(ProfileError::TooLong {
+                amplitude_m: self.amplitude_m,
+            });
         }
         if self.amplitude_m < self.velocity_mps * self.ramp_s {
-            return Err(format!(
-                "--amplitude = {} m is too short to reach {} m/s (needs at least {} m)",
-                self.amplitude_m,
-                self.velocity_mps,
-                self.velocity_mps * self.ramp_s
-            ));
+            return Err(ProfileError::TooShort {
+                amplitude_m: self.amplitude_m,
+                velocity_mps: self.velocity_mps,
+                needed_m: self.velocity_mps * self.ramp_s,
+            });
         }
         if self.cycles == 0 || self.cycles > 100 {
-            return Err(format!(
-                "cycles = {} must be between 1 and 100",
-                self.cycles
-            ));
+            return Err(ProfileError::Cycles {
+                cycles: self.cycles,
+            });
         }
         Ok(())
     }
@@ -243,11 +369,7 @@ pub struct RunSpec<'a> {
 }
 
 /// Run one user at one reference.
-pub fn run(
-    spec: &RunSpec<'_>,
-    user: Finger,
-    reference_n: f64,
-) -> Result<Run, crate::design::DesignError> {
+pub fn run(spec: &RunSpec<'_>, user: Finger, reference_n: f64) -> Result<Run, FieldTestError> {
     let mut dev = SimulatedDevice::new(spec.device, user, spec.sim, spec.seed)?;
     if let Some(f) = spec.fault {
         dev.inject(f);
@@ -257,15 +379,12 @@ pub fn run(
     let mut samples = Vec::with_capacity(n);
     let prof = spec.profile;
     for _ in 0..n {
-        let r = dev
-            .read()
-            .map_err(|e| crate::design::DesignError::Infeasible(e.to_string()))?;
+        let r = dev.read()?;
         let t = r.t_s;
         let ticking = spec.tick_gap.is_none_or(|(a, b)| t < a || t >= b);
         let cmd = if ticking {
             let c = ctl.tick(&r, reference_n);
-            dev.write(c)
-                .map_err(|e| crate::design::DesignError::Infeasible(e.to_string()))?;
+            dev.write(c)?;
             c
         } else {
             f64::NAN

@@ -74,8 +74,9 @@ impl Default for ParamsFile {
     }
 }
 
-/// Errors reading a parameter file; each names the file.
+/// Errors reading or writing a parameter file; each names the file.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ParamsError {
     /// The file cannot be read.
     #[error("cannot read parameter file {path}: {error}")]
@@ -101,6 +102,9 @@ pub enum ParamsError {
         /// Which key and value.
         error: DesignError,
     },
+    /// The parameters cannot be written as TOML.
+    #[error("cannot write the parameters as TOML: {0}")]
+    Serialize(#[from] toml::ser::Error),
 }
 
 impl ParamsFile {
@@ -137,8 +141,8 @@ impl ParamsFile {
     }
 
     /// Serialise to TOML (what `--write-params` writes).
-    pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_default()
+    pub fn to_toml(&self) -> Result<String, ParamsError> {
+        Ok(toml::to_string_pretty(self)?)
     }
 }
 
@@ -169,7 +173,7 @@ mod tests {
     #[test]
     fn round_trip() {
         let p = ParamsFile::default();
-        let q = ParamsFile::from_toml(&p.to_toml(), "rt").expect("round trip");
+        let q = ParamsFile::from_toml(&p.to_toml().expect("serialise"), "rt").expect("round trip");
         assert_eq!(p, q);
     }
 }

@@ -44,6 +44,7 @@ use thiserror::Error;
 
 /// Invalid model parameters.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ParamError {
     /// A value outside its physical range, naming the parameter.
     #[error("parameter `{key}` = {value} is not physical: {why}")]

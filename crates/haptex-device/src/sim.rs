@@ -68,6 +68,7 @@ pub struct SensorScale {
 
 /// Device I/O errors.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum DeviceError {
     /// A command that is not a finite number.
     #[error("motor command {0} N is not a finite number")]

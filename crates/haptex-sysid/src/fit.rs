@@ -88,6 +88,7 @@ pub struct Identified {
 
 /// Errors of the fit.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum FitError {
     /// Not enough data in the band.
     #[error("{0}")]

@@ -15,7 +15,7 @@
 
 use crate::prbs::Prbs;
 use crate::spectral::input_psd;
-use haptex_device::sim::{Device, Palm, SimConfig, SimulatedDevice};
+use haptex_device::sim::{Device, DeviceError, Palm, SimConfig, SimulatedDevice};
 use haptex_device::{DeviceParams, Finger, ParamError};
 use serde::Serialize;
 use std::path::Path;
@@ -46,6 +46,7 @@ pub struct Log {
 
 /// Problems with a log; each names the file, and the line, column or reason.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum LogError {
     /// The file cannot be read.
     #[error("cannot read {path}: {error}")]
@@ -124,13 +125,24 @@ pub enum LogError {
     /// The simulation could not be set up.
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// The simulated device refused a read or a command.
+    #[error("the simulated device failed: {0}")]
+    Device(#[from] DeviceError),
     /// Writing failed.
     #[error("cannot write {path}: {error}")]
     Write {
         /// File.
         path: String,
         /// Why.
-        error: String,
+        error: std::io::Error,
+    },
+    /// Writing the CSV failed.
+    #[error("cannot write {path}: {error}")]
+    Csv {
+        /// File.
+        path: String,
+        /// Why.
+        error: csv::Error,
     },
 }
 
@@ -194,14 +206,8 @@ pub fn simulate(
         period_samples: Some(per),
     };
     for (k, &f) in u.iter().enumerate() {
-        let r = dev.read().map_err(|e| LogError::Write {
-            path: "simulation".into(),
-            error: e.to_string(),
-        })?;
-        dev.write(f).map_err(|e| LogError::Write {
-            path: "simulation".into(),
-            error: e.to_string(),
-        })?;
+        let r = dev.read()?;
+        dev.write(f)?;
         if k >= skip {
             log.t.push((k - skip) as f64 * cfg.dt_s);
             log.f_m.push(f);
@@ -216,13 +222,13 @@ pub fn simulate(
 /// Write a log as CSV, atomically (a temporary file renamed into place).
 pub fn write_csv(log: &Log, path: &Path) -> Result<(), LogError> {
     let tmp = path.with_extension("csv.tmp");
-    let werr = |e: String| LogError::Write {
+    let werr = |error: csv::Error| LogError::Csv {
         path: path.display().to_string(),
-        error: e,
+        error,
     };
     {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| werr(e.to_string()))?;
-        w.write_record(COLUMNS).map_err(|e| werr(e.to_string()))?;
+        let mut w = csv::Writer::from_path(&tmp).map_err(werr)?;
+        w.write_record(COLUMNS).map_err(werr)?;
         for i in 0..log.t.len() {
             w.write_record([
                 format!("{:.9}", log.t[i]),
@@ -230,11 +236,17 @@ pub fn write_csv(log: &Log, path: &Path) -> Result<(), LogError> {
                 format!("{:e}", log.x_m[i]),
                 format!("{:e}", log.f_u[i]),
             ])
-            .map_err(|e| werr(e.to_string()))?;
+            .map_err(werr)?;
         }
-        w.flush().map_err(|e| werr(e.to_string()))?;
+        w.flush().map_err(|error| LogError::Write {
+            path: path.display().to_string(),
+            error,
+        })?;
     }
-    std::fs::rename(&tmp, path).map_err(|e| werr(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|error| LogError::Write {
+        path: path.display().to_string(),
+        error,
+    })?;
     Ok(())
 }
 

@@ -14,6 +14,7 @@ use thiserror::Error;
 
 /// Errors of the pipeline.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PipelineError {
     /// A log problem.
     #[error(transparent)]

@@ -36,7 +36,7 @@ mod robustness;
 
 pub use discrete::{DiscreteLoops, discrete_loops};
 pub use loops::{LoopMargins, design_loops};
-pub use options::DesignOptions;
+pub use options::{DesignOptions, FamilyName, UnknownFamily};
 pub use ranking::{RankedCandidate, ranked_filter_search};
 pub use robustness::RobustnessPoint;
 
@@ -55,6 +55,7 @@ use thiserror::Error;
 
 /// Errors of the design procedure.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum DesignError {
     /// Bad model parameters.
     #[error(transparent)]

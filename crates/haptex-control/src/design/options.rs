@@ -5,6 +5,45 @@ use crate::search::{FilterSpec, SearchSpace};
 use haptex_lti::Family;
 use serde::{Deserialize, Serialize};
 
+/// A filter family as named in a parameter file (`design.fv1_family`); the shape
+/// parameters (ripple, stop-band depth) are separate options.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", try_from = "String")]
+pub enum FamilyName {
+    /// Butterworth.
+    Butterworth,
+    /// Chebyshev type I (`fv1_ripple_db`).
+    Chebyshev1,
+    /// Chebyshev type II (`fv1_stop_db`).
+    Chebyshev2,
+    /// Bessel, phase-normalised.
+    Bessel,
+    /// Elliptic (`fv1_ripple_db`, `fv1_stop_db`).
+    Elliptic,
+}
+
+/// A `design.fv1_family` that names no family.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "design option `fv1_family` = {0:?} is not one of butterworth, chebyshev1, chebyshev2, bessel, elliptic"
+)]
+pub struct UnknownFamily(pub String);
+
+impl TryFrom<String> for FamilyName {
+    type Error = UnknownFamily;
+
+    fn try_from(name: String) -> Result<Self, UnknownFamily> {
+        Ok(match name.as_str() {
+            "butterworth" => FamilyName::Butterworth,
+            "chebyshev1" => FamilyName::Chebyshev1,
+            "chebyshev2" => FamilyName::Chebyshev2,
+            "bessel" => FamilyName::Bessel,
+            "elliptic" => FamilyName::Elliptic,
+            _ => return Err(UnknownFamily(name)),
+        })
+    }
+}
+
 /// Options of the design procedure, overridable from the `[design]` table of a parameter
 /// file. Defaults reproduce the paper's choices.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -17,7 +56,7 @@ pub struct DesignOptions {
     /// Velocity-feedback filter `F_V2` (first order) cut-off, Hz.
     pub fv2_cutoff_hz: f64,
     /// The paper's `F_V1` family: `chebyshev1`, `butterworth`, `bessel`, `chebyshev2`, `elliptic`.
-    pub fv1_family: String,
+    pub fv1_family: FamilyName,
     /// The paper's `F_V1` order.
     pub fv1_order: usize,
     /// The paper's `F_V1` ripple (Chebyshev I, elliptic), dB.
@@ -50,7 +89,7 @@ impl Default for DesignOptions {
             phi_p_deg: 60.0,
             attenuation_db: 30.0,
             fv2_cutoff_hz: 500.0,
-            fv1_family: "chebyshev1".into(),
+            fv1_family: FamilyName::Chebyshev1,
             fv1_order: 3,
             fv1_ripple_db: 1.0,
             fv1_stop_db: 40.0,
@@ -185,39 +224,32 @@ impl DesignOptions {
                 });
             }
         }
-        self.paper_family()?;
         Ok(())
     }
 
-    fn paper_family(&self) -> Result<Family, DesignError> {
-        Ok(match self.fv1_family.as_str() {
-            "butterworth" => Family::Butterworth,
-            "chebyshev1" => Family::Chebyshev1 {
+    fn paper_family(&self) -> Family {
+        match self.fv1_family {
+            FamilyName::Butterworth => Family::Butterworth,
+            FamilyName::Chebyshev1 => Family::Chebyshev1 {
                 ripple_db: self.fv1_ripple_db,
             },
-            "chebyshev2" => Family::Chebyshev2 {
+            FamilyName::Chebyshev2 => Family::Chebyshev2 {
                 stop_db: self.fv1_stop_db,
             },
-            "bessel" => Family::Bessel {
+            FamilyName::Bessel => Family::Bessel {
                 norm: haptex_lti::BesselNorm::Phase,
             },
-            "elliptic" => Family::Elliptic {
+            FamilyName::Elliptic => Family::Elliptic {
                 ripple_db: self.fv1_ripple_db,
                 stop_db: self.fv1_stop_db,
             },
-            _ => {
-                return Err(DesignError::Infeasible(format!(
-                    "design option `fv1_family` = {:?} is not one of butterworth, chebyshev1, chebyshev2, bessel, elliptic",
-                    self.fv1_family
-                )));
-            }
-        })
+        }
     }
 
     /// The paper's `F_V1`.
     pub fn paper_filter(&self) -> Result<FilterSpec, DesignError> {
         Ok(FilterSpec::new(
-            self.paper_family()?,
+            self.paper_family(),
             self.fv1_order,
             self.fv1_cutoff_hz,
         ))

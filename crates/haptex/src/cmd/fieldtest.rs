@@ -4,7 +4,7 @@ use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
 use haptex_control::design::{DesignKind, design};
-use haptex_control::fieldtest::{Profile, Run, RunMetrics, RunSpec, run};
+use haptex_control::fieldtest::{Profile, ProfileField, Run, RunMetrics, RunSpec, run};
 use haptex_control::params::ParamsFile;
 use haptex_device::users::population;
 use serde::Serialize;
@@ -211,7 +211,9 @@ pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
         cycles: a.cycles,
         ..Profile::default()
     };
-    profile.validate().map_err(anyhow::Error::msg)?;
+    profile
+        .validate()
+        .map_err(|e| anyhow::Error::msg(e.describe(profile_flag(e.field()))))?;
     let kind = if a.auto {
         DesignKind::Auto
     } else {
@@ -315,6 +317,17 @@ pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
         crate::output::emit(&format!("{json}\n"))
     } else {
         crate::output::emit(&text(&out, &source))
+    }
+}
+
+/// How the command names a profile field in its messages.
+fn profile_flag(f: ProfileField) -> &'static str {
+    match f {
+        ProfileField::Velocity => "--velocity",
+        ProfileField::Amplitude => "--amplitude",
+        ProfileField::Rest => "--rest",
+        ProfileField::Ramp => "ramp time",
+        _ => "cycles",
     }
 }
 

@@ -406,7 +406,7 @@ pub fn run_cmd(a: &IdentifyArgs) -> Result<()> {
         let pf = params_from(&id, &params);
         pf.validate()
             .context("the identified parameters are not physical")?;
-        write_atomic(p, &pf.to_toml())?;
+        write_atomic(p, &pf.to_toml()?)?;
     }
     if a.json {
         crate::output::emit(&format!("{json}\n"))

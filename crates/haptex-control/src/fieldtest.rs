@@ -20,7 +20,8 @@
 
 use crate::design::{Design, DesignError};
 use crate::runtime::{ForceController, SafetyConfig};
-use haptex_device::sim::{Device, DeviceError, InjectedFault, SimConfig, SimulatedDevice};
+use haptex_device::hal::{Hal, SimulatedPlant, axis_reading, axis_scale};
+use haptex_device::sim::{DeviceError, InjectedFault, SimConfig, SimulatedDevice};
 use haptex_device::{DeviceParams, Finger, ParamError};
 use haptex_lti::LtiError;
 use serde::{Deserialize, Serialize};
@@ -374,35 +375,48 @@ pub fn run(spec: &RunSpec<'_>, user: Finger, reference_n: f64) -> Result<Run, Fi
     if let Some(f) = spec.fault {
         dev.inject(f);
     }
-    let mut ctl = ForceController::from_design(spec.design, spec.k_f, dev.scale(), spec.safety)?;
+    run_on(spec, &mut dev, user, reference_n)
+}
+
+/// Run one user at one reference on any simulated device (through the HAL: arm 0, joint 0,
+/// force axis 0); `user` and `spec.device` are what the metrics' predictions assume.
+pub fn run_on<D: Hal + SimulatedPlant>(
+    spec: &RunSpec<'_>,
+    dev: &mut D,
+    user: Finger,
+    reference_n: f64,
+) -> Result<Run, FieldTestError> {
+    dev.enable()?;
+    let scale = axis_scale(dev, 0, 0)?;
+    let mut ctl = ForceController::from_design(spec.design, spec.k_f, scale, spec.safety)?;
     let n = (spec.profile.duration_s() / spec.sim.dt_s).round() as usize;
     let mut samples = Vec::with_capacity(n);
     let prof = spec.profile;
     for _ in 0..n {
-        let r = dev.read()?;
+        let r = axis_reading(dev, 0, 0, 0)?;
         let t = r.t_s;
         let ticking = spec.tick_gap.is_none_or(|(a, b)| t < a || t >= b);
         let cmd = if ticking {
             let c = ctl.tick(&r, reference_n);
-            dev.write(c)?;
+            dev.command(0, 0, c)?;
             c
         } else {
             f64::NAN
         };
         let (v_h, phase) = prof.at(t);
-        let st = dev.state();
+        let [x_m, _, x_h] = dev.true_positions();
         samples.push(Sample {
             t_s: t,
-            x_h_m: st[4],
+            x_h_m: x_h,
             v_h_mps: v_h,
-            x_m_m: st[0],
+            x_m_m: x_m,
             f_des_n: reference_n,
             f_u_n: r.force_n,
-            f_u_true_n: dev.true_finger_force(),
+            f_u_true_n: dev.true_force(),
             f_m_cmd_n: cmd,
             phase,
         });
-        dev.advance(|tm| prof.at(tm).0);
+        dev.advance_with(|tm| prof.at(tm).0);
     }
     let mut metrics = metrics(
         spec,
@@ -410,9 +424,9 @@ pub fn run(spec: &RunSpec<'_>, user: Finger, reference_n: f64) -> Result<Run, Fi
         reference_n,
         &samples,
         &ctl,
-        dev.saturated_steps(),
+        dev.saturation_steps(),
     );
-    metrics.watchdog_trips = dev.watchdog_trips();
+    metrics.watchdog_trips = dev.watchdog_count();
     Ok(Run { metrics, samples })
 }
 

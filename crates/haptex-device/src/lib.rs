@@ -35,6 +35,7 @@
 //! F_u/X_m ≈ K_u (s²/s_u'² + s_cu' s/s_u'² + 1) / (s²/s_g² + s_cg s/s_g² + 1)
 //! ```
 
+pub mod hal;
 pub mod sim;
 pub mod users;
 

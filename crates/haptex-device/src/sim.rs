@@ -33,6 +33,7 @@
 //! The sensor reads the force on the finger, Eq. 2 with bone motion:
 //! `F_u = M_u a_g + C_u (v_g − v_h) + K_u (x_g − x_h)`.
 
+use crate::hal::{DeviceState, ForceReading, ForceScale, Hal, JointReading, SimulatedPlant};
 use crate::{DeviceParams, Finger, ParamError};
 use nalgebra::{SMatrix, SVector};
 use rand_chacha::ChaCha8Rng;
@@ -76,6 +77,17 @@ pub enum DeviceError {
     /// The device stopped answering.
     #[error("the device did not answer: {0}")]
     Io(String),
+    /// A command while the motors are not enabled (the motor force stays zero).
+    #[error("motor command refused: the device is {0:?}, not enabled")]
+    NotEnabled(crate::hal::DeviceState),
+    /// An arm or joint the device does not have.
+    #[error("the device has no arm {arm}, joint {joint}")]
+    NoSuchChannel {
+        /// Arm index.
+        arm: usize,
+        /// Joint index.
+        joint: usize,
+    },
 }
 
 /// What a force controller needs from a device: one sample in, one command out, per tick.
@@ -257,6 +269,8 @@ pub struct SimulatedDevice {
     last_adc: i32,
     fault: Option<InjectedFault>,
     palm: Option<Palm>,
+    power: DeviceState,
+    latched: SensorReading,
 }
 
 impl SimulatedDevice {
@@ -344,6 +358,13 @@ impl SimulatedDevice {
             last_adc: 0,
             fault: None,
             palm,
+            power: DeviceState::Enabled,
+            latched: SensorReading {
+                t_s: 0.0,
+                encoder_counts: 0,
+                force_adc: 0,
+                force_n: 0.0,
+            },
         })
     }
 
@@ -416,7 +437,7 @@ impl SimulatedDevice {
             self.watchdog_tripped = true;
             self.watchdog_trips += 1;
         }
-        let cmd = if self.watchdog_tripped {
+        let cmd = if self.watchdog_tripped || self.power != DeviceState::Enabled {
             0.0
         } else {
             self.pipeline[0]
@@ -485,10 +506,117 @@ impl Device for SimulatedDevice {
         if !force_n.is_finite() {
             return Err(DeviceError::BadCommand(force_n));
         }
+        if self.power != DeviceState::Enabled {
+            self.pipeline[self.cfg.delay_samples] = 0.0;
+            return Err(DeviceError::NotEnabled(self.power));
+        }
         self.pipeline[self.cfg.delay_samples] = force_n;
         self.last_write_t = self.t;
         self.watchdog_tripped = false;
         Ok(())
+    }
+}
+
+impl SimulatedDevice {
+    fn channel(&self, arm: usize, joint: usize) -> Result<(), DeviceError> {
+        if arm == 0 && joint == 0 {
+            Ok(())
+        } else {
+            Err(DeviceError::NoSuchChannel { arm, joint })
+        }
+    }
+}
+
+/// The one-DOF simulation as a device of one arm with one joint; the force sensor reads
+/// along axis 0 (the other two axes read zero).
+impl Hal for SimulatedDevice {
+    fn arms(&self) -> usize {
+        1
+    }
+
+    fn joints(&self) -> usize {
+        1
+    }
+
+    fn state(&self) -> DeviceState {
+        self.power
+    }
+
+    fn enable(&mut self) -> Result<(), DeviceError> {
+        self.power = DeviceState::Enabled;
+        Ok(())
+    }
+
+    fn disable(&mut self) {
+        self.power = DeviceState::Disabled;
+    }
+
+    fn emergency_stop(&mut self) {
+        self.power = DeviceState::EmergencyStop;
+        self.pipeline = [0.0; 9];
+        self.applied = 0.0;
+    }
+
+    fn joint_scale(&self, arm: usize, joint: usize) -> Result<f64, DeviceError> {
+        self.channel(arm, joint)?;
+        Ok(self.scale.m_per_count)
+    }
+
+    fn force_scale(&self, arm: usize) -> Result<ForceScale, DeviceError> {
+        self.channel(arm, 0)?;
+        Ok(ForceScale {
+            n_per_lsb: self.scale.n_per_lsb,
+            adc_min: self.scale.adc_min,
+            adc_max: self.scale.adc_max,
+        })
+    }
+
+    fn sample(&mut self) -> Result<f64, DeviceError> {
+        self.latched = Device::read(self)?;
+        Ok(self.latched.t_s)
+    }
+
+    fn joint(&self, arm: usize, joint: usize) -> Result<JointReading, DeviceError> {
+        self.channel(arm, joint)?;
+        Ok(JointReading::new(
+            self.latched.encoder_counts,
+            self.scale.m_per_count,
+        ))
+    }
+
+    fn force(&self, arm: usize) -> Result<ForceReading, DeviceError> {
+        self.channel(arm, 0)?;
+        Ok(ForceReading {
+            force_n: [self.latched.force_n, 0.0, 0.0],
+            adc: [self.latched.force_adc, 0, 0],
+        })
+    }
+
+    fn command(&mut self, arm: usize, joint: usize, force_n: f64) -> Result<(), DeviceError> {
+        self.channel(arm, joint)?;
+        Device::write(self, force_n)
+    }
+}
+
+impl SimulatedPlant for SimulatedDevice {
+    fn advance_with<F: Fn(f64) -> f64>(&mut self, bone_speed: F) {
+        self.advance(bone_speed);
+    }
+
+    fn true_positions(&self) -> [f64; 3] {
+        [self.x[0], self.x[2], self.x[4]]
+    }
+
+    fn true_force(&self) -> f64 {
+        self.true_finger_force()
+    }
+
+    fn saturation_steps(&self) -> u64 {
+        self.saturated_steps
+    }
+
+    fn watchdog_count(&self) -> u64 {
+        self.watchdog_trips
     }
 }
 

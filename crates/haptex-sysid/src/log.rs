@@ -15,7 +15,8 @@
 
 use crate::prbs::Prbs;
 use crate::spectral::input_psd;
-use haptex_device::sim::{Device, DeviceError, Palm, SimConfig, SimulatedDevice};
+use haptex_device::hal::{Hal, SimulatedPlant, axis_reading, axis_scale};
+use haptex_device::sim::{DeviceError, Palm, SimConfig, SimulatedDevice};
 use haptex_device::{DeviceParams, Finger, ParamError};
 use serde::Serialize;
 use std::path::Path;
@@ -192,13 +193,24 @@ pub fn simulate(
         ..sim
     };
     let mut dev = SimulatedDevice::with_palm(device, finger, cfg, seed, palm)?;
+    simulate_on(&mut dev, cfg.dt_s, exp)
+}
+
+/// Run an experiment on any simulated device through the HAL (arm 0, joint 0, force
+/// axis 0), sampled every `dt` s, the bone held still.
+pub fn simulate_on<D: Hal + SimulatedPlant>(
+    dev: &mut D,
+    dt: f64,
+    exp: &Experiment,
+) -> Result<Log, LogError> {
+    dev.enable()?;
     let per = exp.prbs.period_samples();
     let u = exp.prbs.signal(exp.periods + exp.warmup_periods);
     let skip = per * exp.warmup_periods;
-    let scale = dev.scale();
+    let scale = axis_scale(dev, 0, 0)?;
     let n = u.len();
     let mut log = Log {
-        dt: cfg.dt_s,
+        dt,
         t: Vec::with_capacity(n - skip),
         f_m: Vec::with_capacity(n - skip),
         x_m: Vec::with_capacity(n - skip),
@@ -206,15 +218,15 @@ pub fn simulate(
         period_samples: Some(per),
     };
     for (k, &f) in u.iter().enumerate() {
-        let r = dev.read()?;
-        dev.write(f)?;
+        let r = axis_reading(dev, 0, 0, 0)?;
+        dev.command(0, 0, f)?;
         if k >= skip {
-            log.t.push((k - skip) as f64 * cfg.dt_s);
+            log.t.push((k - skip) as f64 * dt);
             log.f_m.push(f);
             log.x_m.push(r.encoder_counts as f64 * scale.m_per_count);
             log.f_u.push(r.force_n);
         }
-        dev.advance(|_| 0.0);
+        dev.advance_with(|_| 0.0);
     }
     Ok(log)
 }

@@ -78,6 +78,103 @@
 
 use haptex_fabric::material::Material;
 use serde::Serialize;
+use thiserror::Error;
+
+/// What can go wrong building, changing or solving the cloth. Every message names the
+/// value and what it is.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum LsmError {
+    /// The grid size is out of range.
+    #[error("grid {n} is invalid: between 3 and 512 nodes per side")]
+    Grid {
+        /// Nodes per side asked for.
+        n: usize,
+    },
+    /// The side is out of range.
+    #[error("side {side} m is invalid: finite, > 0 and at most 10 m")]
+    Side {
+        /// Side asked for, m.
+        side: f64,
+    },
+    /// The time step is out of range.
+    #[error("step {h} s is invalid: finite, > 0 and at most 1 s")]
+    Step {
+        /// Step asked for, s.
+        h: f64,
+    },
+    /// The damping is out of range.
+    #[error("damping {alpha} 1/s is invalid: finite, between 0 and 1000")]
+    Damping {
+        /// α asked for, 1/s.
+        alpha: f64,
+    },
+    /// Gravity is out of range.
+    #[error("gravity {g} m/s² is invalid: finite, at most 1000")]
+    Gravity {
+        /// Gravity asked for, m/s².
+        g: f64,
+    },
+    /// faer's symbolic factorisation failed.
+    #[error("the symbolic factorisation failed: {detail}")]
+    Symbolic {
+        /// faer's error, as faer formats it for debugging.
+        detail: String,
+    },
+    /// The numeric Cholesky factorisation failed.
+    #[error("the system matrix is not positive definite (is the cloth held at all?)")]
+    NotPositiveDefinite,
+    /// A static solve stopped before its tolerance.
+    #[error(
+        "the static solve did not reach {tol} m in {max_iter} iterations (last change {change:.3e} m)"
+    )]
+    StaticNotConverged {
+        /// Tolerance asked for, m.
+        tol: f64,
+        /// Iteration budget.
+        max_iter: usize,
+        /// Largest node motion of the last iteration, m.
+        change: f64,
+    },
+    /// An external force on a node that does not exist, or with a non-finite component.
+    #[error("force {force:?} on node {node} is invalid (nodes 0..{nodes}, finite components)")]
+    Force {
+        /// The node.
+        node: usize,
+        /// The force, N.
+        force: [f64; 3],
+        /// Nodes of the cloth.
+        nodes: usize,
+    },
+    /// A constraint on a node that does not exist, or at a non-finite position.
+    #[error("constraint of node {node} at {position:?} is invalid")]
+    Constraint {
+        /// The node.
+        node: usize,
+        /// The position, m.
+        position: [f64; 3],
+    },
+    /// A held node moved to a node that does not exist, or to a non-finite position.
+    #[error("held node {node} at {position:?} is invalid")]
+    Held {
+        /// The node.
+        node: usize,
+        /// The position, m.
+        position: [f64; 3],
+    },
+    /// A node moved as held is not held.
+    #[error("node {node} is not held; hold it with set_constraints first")]
+    NotHeld {
+        /// The node.
+        node: usize,
+    },
+    /// A region for the stiffness is empty or holds a fixed or missing node.
+    #[error("the region must be non-empty free nodes")]
+    Region,
+    /// The region's compliance cannot be inverted.
+    #[error("the region's compliance is singular")]
+    SingularCompliance,
+}
 
 /// How the cloth is held on its stand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -135,7 +232,7 @@ impl Factor {
         col_ptr: Vec<usize>,
         row_idx: Vec<usize>,
         values: Vec<f64>,
-    ) -> Result<Factor, String> {
+    ) -> Result<Factor, LsmError> {
         use faer::sparse::linalg::cholesky::{
             CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
         };
@@ -147,7 +244,9 @@ impl Factor {
             SymmetricOrdering::Identity,
             CholeskySymbolicParams::default(),
         )
-        .map_err(|e| format!("the symbolic factorisation failed: {e:?}"))?;
+        .map_err(|e| LsmError::Symbolic {
+            detail: format!("{e:?}"),
+        })?;
         let mut values = vec![0.0; symbolic.len_val()];
         let mut mem = faer::dyn_stack::MemBuffer::new(
             symbolic.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
@@ -162,9 +261,7 @@ impl Factor {
                 faer::dyn_stack::MemStack::new(&mut mem),
                 Default::default(),
             )
-            .map_err(|_| {
-                "the system matrix is not positive definite (is the cloth held at all?)".to_string()
-            })?;
+            .map_err(|_| LsmError::NotPositiveDefinite)?;
         Ok(Factor {
             n,
             symbolic,
@@ -694,21 +791,21 @@ fn dot32(a: &[f32], b: &[f64]) -> f64 {
 
 impl Cloth {
     /// A flat cloth of `n×n` nodes, side `side` m, step `h` s.
-    pub fn new(mat: &Material, n: usize, side: f64, clamp: Clamp, h: f64) -> Result<Cloth, String> {
+    pub fn new(
+        mat: &Material,
+        n: usize,
+        side: f64,
+        clamp: Clamp,
+        h: f64,
+    ) -> Result<Cloth, LsmError> {
         if !(3..=512).contains(&n) {
-            return Err(format!(
-                "grid {n} is invalid: between 3 and 512 nodes per side"
-            ));
+            return Err(LsmError::Grid { n });
         }
         if !(side.is_finite() && side > 0.0 && side <= 10.0) {
-            return Err(format!(
-                "side {side} m is invalid: finite, > 0 and at most 10 m"
-            ));
+            return Err(LsmError::Side { side });
         }
         if !(h.is_finite() && h > 0.0 && h <= 1.0) {
-            return Err(format!(
-                "step {h} s is invalid: finite, > 0 and at most 1 s"
-            ));
+            return Err(LsmError::Step { h });
         }
         let dx = side / (n - 1) as f64;
         let id = |i: usize, j: usize| j * n + i;
@@ -966,7 +1063,7 @@ impl Cloth {
 
     /// Number the free nodes (nested dissection), point the triangles at them, factor the
     /// dynamic system and size the workspace.
-    fn renumber(&mut self) -> Result<(), String> {
+    fn renumber(&mut self) -> Result<(), LsmError> {
         self.number(nested_dissection(self.n, &self.fixed));
         self.system = std::sync::Arc::new(self.assemble(true)?);
         self.statics = None;
@@ -998,7 +1095,7 @@ impl Cloth {
     /// Assemble `H₀` (without the inertia term for a static solve) directly in compressed
     /// columns, upper triangle, and factor it. The pattern comes from the triangles, so no
     /// triplet list of all contributions is ever held.
-    fn assemble(&self, inertia: bool) -> Result<Factor, String> {
+    fn assemble(&self, inertia: bool) -> Result<Factor, LsmError> {
         let nf = self.free.len();
         // Each contribution is visited twice: once for the pattern, once for the values.
         let visit = |f: &mut dyn FnMut(u32, u32, f64)| {
@@ -1326,7 +1423,7 @@ impl Cloth {
     }
 
     /// The static equilibrium of the same energy (from the current state), to `tol` m.
-    pub fn solve_static(&mut self, tol: f64, max_iter: usize) -> Result<usize, String> {
+    pub fn solve_static(&mut self, tol: f64, max_iter: usize) -> Result<usize, LsmError> {
         if self.statics.is_none() {
             self.statics = Some(std::sync::Arc::new(self.assemble(false)?));
         }
@@ -1334,9 +1431,11 @@ impl Cloth {
         if change < tol {
             Ok(it)
         } else {
-            Err(format!(
-                "the static solve did not reach {tol} m in {max_iter} iterations (last change {change:.3e} m)"
-            ))
+            Err(LsmError::StaticNotConverged {
+                tol,
+                max_iter,
+                change,
+            })
         }
     }
 
@@ -1626,12 +1725,13 @@ impl Cloth {
     }
 
     /// Set the external force on a node (N); it acts from the next step (or static solve).
-    pub fn set_force(&mut self, node: usize, f: [f64; 3]) -> Result<(), String> {
+    pub fn set_force(&mut self, node: usize, f: [f64; 3]) -> Result<(), LsmError> {
         if node >= self.x.len() || f.iter().any(|v| !v.is_finite()) {
-            return Err(format!(
-                "force {f:?} on node {node} is invalid (nodes 0..{}, finite components)",
-                self.x.len()
-            ));
+            return Err(LsmError::Force {
+                node,
+                force: f,
+                nodes: self.x.len(),
+            });
         }
         self.f_ext[node] = f;
         Ok(())
@@ -1641,11 +1741,9 @@ impl Cloth {
     /// node, implicit like the rest of the step (a term `α m |x − xₙ|²/(2h)` in the step's
     /// objective), so any α is stable. The fabric's own damping is its hysteresis (RT,
     /// 2HG/2HG5, 2HB) and implicit Euler's; α stands for the air. Refactors the system.
-    pub fn set_damping(&mut self, alpha: f64) -> Result<(), String> {
+    pub fn set_damping(&mut self, alpha: f64) -> Result<(), LsmError> {
         if !(alpha.is_finite() && (0.0..=1000.0).contains(&alpha)) {
-            return Err(format!(
-                "damping {alpha} 1/s is invalid: finite, between 0 and 1000"
-            ));
+            return Err(LsmError::Damping { alpha });
         }
         let before = std::mem::replace(&mut self.alpha, alpha);
         match self.assemble(true) {
@@ -1662,9 +1760,9 @@ impl Cloth {
     }
 
     /// Set gravity, m/s² (default 9.80665; 0 for in-plane tests).
-    pub fn set_gravity(&mut self, g: f64) -> Result<(), String> {
+    pub fn set_gravity(&mut self, g: f64) -> Result<(), LsmError> {
         if !(g.is_finite() && g.abs() <= 1000.0) {
-            return Err(format!("gravity {g} m/s² is invalid: finite, at most 1000"));
+            return Err(LsmError::Gravity { g });
         }
         self.gravity = g;
         Ok(())
@@ -1677,11 +1775,14 @@ impl Cloth {
 
     /// Hold nodes at positions (positional constraints, e.g. a pinched region), on top of
     /// the stand's clamps; refactors the system. An empty list releases them.
-    pub fn set_constraints(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), String> {
+    pub fn set_constraints(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), LsmError> {
         let n = self.n;
         for &(k, p) in held {
             if k >= self.x.len() || p.iter().any(|v| !v.is_finite()) {
-                return Err(format!("constraint of node {k} at {p:?} is invalid"));
+                return Err(LsmError::Constraint {
+                    node: k,
+                    position: p,
+                });
             }
         }
         let stand = |k: usize| self.clamp.holds(n, k % n, k / n);
@@ -1703,15 +1804,16 @@ impl Cloth {
     /// Move nodes that are already held (by the stand or by [`Cloth::set_constraints`]) to
     /// new positions, without refactoring: the way a pinched region follows the fingers
     /// from step to step. Nothing is moved when any entry is invalid.
-    pub fn move_held(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), String> {
+    pub fn move_held(&mut self, held: &[(usize, [f64; 3])]) -> Result<(), LsmError> {
         for &(k, p) in held {
             if k >= self.x.len() || p.iter().any(|v| !v.is_finite()) {
-                return Err(format!("held node {k} at {p:?} is invalid"));
+                return Err(LsmError::Held {
+                    node: k,
+                    position: p,
+                });
             }
             if !self.fixed[k] {
-                return Err(format!(
-                    "node {k} is not held; hold it with set_constraints first"
-                ));
+                return Err(LsmError::NotHeld { node: k });
             }
         }
         for &(k, p) in held {
@@ -1779,9 +1881,9 @@ impl Cloth {
     /// their mean by `Δu` about the current static equilibrium (finite differences of
     /// static solves, force step `df` N). This is what the coupling to a small-scale model
     /// needs (the LSM's impedance at the boundary of the patch).
-    pub fn region_stiffness(&self, nodes: &[usize], df: f64) -> Result<[[f64; 3]; 3], String> {
+    pub fn region_stiffness(&self, nodes: &[usize], df: f64) -> Result<[[f64; 3]; 3], LsmError> {
         if nodes.is_empty() || nodes.iter().any(|&k| k >= self.x.len() || self.fixed[k]) {
-            return Err("the region must be non-empty free nodes".into());
+            return Err(LsmError::Region);
         }
         let mean = |c: &Cloth| {
             let mut m = [0.0; 3];
@@ -1811,9 +1913,7 @@ impl Cloth {
                 c[(r, d)] = (u[r] - u0[r]) / df;
             }
         }
-        let k = c
-            .try_inverse()
-            .ok_or("the region's compliance is singular")?;
+        let k = c.try_inverse().ok_or(LsmError::SingularCompliance)?;
         Ok([
             [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
             [k[(1, 0)], k[(1, 1)], k[(1, 2)]],

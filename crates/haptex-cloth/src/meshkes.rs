@@ -27,10 +27,42 @@
 //!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
 //!   on how the strip was pushed over the edge.
 
-use crate::lsm::{Clamp, Cloth};
+use crate::lsm::{Clamp, Cloth, LsmError};
 use haptex_fabric::kes::{Curve, Recovered};
 use haptex_fabric::material::Material;
 use haptex_fabric::units::*;
+use haptex_fabric::{Direction, KesKey};
+use thiserror::Error;
+
+/// Why a mesh test failed.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum MeshKesError {
+    /// The cloth could not be built or solved.
+    #[error(transparent)]
+    Lsm(#[from] LsmError),
+    /// A solve of a deformation cycle failed at the cycle's parameter `p` (an angle in
+    /// rad or a curvature in 1/m).
+    #[error("at {p}")]
+    Cycle {
+        /// The cycle's parameter where it failed.
+        p: f64,
+        /// Why.
+        #[source]
+        source: LsmError,
+    },
+    /// The cantilever mesh has no tip node (too small a grid).
+    #[error("no tip node")]
+    NoTip,
+    /// The bisection of the Peirce cantilever has no bracket.
+    #[error("the droop does not cross 41.5° between overhangs {lo} and {hi} m")]
+    NoCrossing {
+        /// Shortest overhang tried, m.
+        lo: f64,
+        /// Longest overhang tried, m.
+        hi: f64,
+    },
+}
 
 /// Nodes per side of the test meshes.
 pub const GRID: usize = 21;
@@ -48,11 +80,10 @@ pub type LoopResult<const K: usize> = ([f64; K], Vec<(f64, f64)>);
 /// Tension steps of the tensile test.
 const STEPS: usize = 25;
 
-/// The tensile test on the mesh along warp (`warp = true`) or weft, loading to 500 gf/cm
-/// and unloading to zero.
-pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, String> {
+/// The tensile test on the mesh along `dir`, loading to 500 gf/cm and unloading to zero.
+pub fn tensile(m: &Material, dir: Direction, n: usize) -> Result<TensileResult, MeshKesError> {
     let mut mat = m.clone();
-    if !warp {
+    if dir == Direction::Weft {
         // The test pulls along the mesh's x axis: give x the weft law.
         std::mem::swap(&mut mat.tensile_warp, &mut mat.tensile_weft);
     }
@@ -62,7 +93,7 @@ pub fn tensile(m: &Material, warp: bool, n: usize) -> Result<TensileResult, Stri
     let dx = side / (n - 1) as f64;
     let tm = gf_per_cm_to_n_per_m(500.0);
     let edge: Vec<usize> = (0..n).filter_map(|j| c.node(n - 1, j)).collect();
-    let load = |c: &mut Cloth, t: f64| -> Result<f64, String> {
+    let load = |c: &mut Cloth, t: f64| -> Result<f64, LsmError> {
         for (j, &node) in edge.iter().enumerate() {
             let trib = if j == 0 || j == n - 1 { dx / 2.0 } else { dx };
             c.set_force(node, [t * trib, 0.0, 0.0])?;
@@ -125,7 +156,7 @@ fn boundary_cycle(
     a: f64,
     steps: usize,
     dynamic: bool,
-) -> Result<(haptex_fabric::kes::Branch, haptex_fabric::kes::Branch), String> {
+) -> Result<(haptex_fabric::kes::Branch, haptex_fabric::kes::Branch), MeshKesError> {
     let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
     c.set_gravity(0.0)?;
     // The ends across `axis` hold two node lines each, as clamps: one line is a pin for
@@ -147,13 +178,13 @@ fn boundary_cycle(
     let rest = c.x.clone();
     let held: Vec<usize> = c.held_forces().iter().map(|&(k, _)| k).collect();
     let dp = 1e-6 * a;
-    let mut err: Option<String> = None;
+    let mut err: Option<MeshKesError> = None;
     let mut force = |p: f64| -> f64 {
         if err.is_some() {
             return f64::NAN;
         }
         let moved: Vec<(usize, [f64; 3])> = held.iter().map(|&k| (k, map(rest[k], p))).collect();
-        let run = |c: &mut Cloth| -> Result<f64, String> {
+        let run = |c: &mut Cloth| -> Result<f64, LsmError> {
             c.move_held(&moved)?;
             if dynamic {
                 c.step();
@@ -174,7 +205,7 @@ fn boundary_cycle(
                 / area)
         };
         run(&mut c).unwrap_or_else(|e| {
-            err = Some(format!("at {p}: {e}"));
+            err = Some(MeshKesError::Cycle { p, source: e });
             f64::NAN
         })
     };
@@ -186,11 +217,11 @@ fn boundary_cycle(
 }
 
 /// The shear test on the mesh: `[G gf/(cm·deg), 2HG, 2HG5 gf/cm]` and the curve (deg, gf/cm).
-pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, String> {
+pub fn shear(m: &Material, n: usize) -> Result<LoopResult<3>, MeshKesError> {
     shear_run(m, n, false)
 }
 
-fn shear_run(m: &Material, n: usize, dynamic: bool) -> Result<LoopResult<3>, String> {
+fn shear_run(m: &Material, n: usize, dynamic: bool) -> Result<LoopResult<3>, MeshKesError> {
     // Pure shear: e_u and e_v turn towards each other by φ/2 each.
     let map = |x: [f64; 3], phi: f64| {
         let (s, c) = (0.5 * phi).sin_cos();
@@ -211,11 +242,14 @@ fn shear_run(m: &Material, n: usize, dynamic: bool) -> Result<LoopResult<3>, Str
     Ok(([g, w05, w5], curve))
 }
 
-/// The pure bending test on the mesh along warp (curvature along x, `warp = true`) or weft:
-/// `[B gf·cm²/cm, 2HB gf·cm/cm]` and the curve (1/cm, gf·cm/cm).
-pub fn bending(m: &Material, warp: bool, n: usize) -> Result<LoopResult<2>, String> {
+/// The pure bending test on the mesh along `dir` (warp: curvature along x; weft: along
+/// y): `[B gf·cm²/cm, 2HB gf·cm/cm]` and the curve (1/cm, gf·cm/cm).
+pub fn bending(m: &Material, dir: Direction, n: usize) -> Result<LoopResult<2>, MeshKesError> {
     let side = 0.01;
-    let axis = if warp { 0 } else { 1 };
+    let axis = match dir {
+        Direction::Warp => 0,
+        Direction::Weft => 1,
+    };
     // A cylinder about the sample's mid-line across `axis`.
     let map = move |x: [f64; 3], kappa: f64| {
         let u = x[axis] - 0.5 * side;
@@ -249,7 +283,7 @@ pub fn bending(m: &Material, warp: bool, n: usize) -> Result<LoopResult<2>, Stri
 /// Droop (radians) of the tip line of a cloth with an overhang `l` beyond its clamp. The
 /// clamp holds two lines of nodes (one line alone is a hinge for the bending hinges), so
 /// the mesh is `l` plus one cell long.
-pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, String> {
+pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, MeshKesError> {
     let dx = l / (n - 2) as f64;
     let side = l + dx;
     let mut c = Cloth::new(m, n, side, Clamp::OneEdge, 0.04)?;
@@ -261,17 +295,17 @@ pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, String> {
         .collect();
     c.set_constraints(&second)?;
     c.solve_static(1e-7 * l, 200_000)?;
-    let tip = c.node(n - 1, n / 2).ok_or("no tip node")?;
+    let tip = c.node(n - 1, n / 2).ok_or(MeshKesError::NoTip)?;
     let p = c.x[tip];
     Ok((-p[2]).atan2(p[0] - dx))
 }
 
-/// The Peirce bending length (m) on the mesh along warp (`warp = true`) or weft: half the
-/// overhang that droops 41.5°. The cantilever is clamped at x = 0, so weft swaps the
-/// fabric's directions (the mesh is symmetric under x ↔ y).
-pub fn bending_length(m: &Material, warp: bool, n: usize) -> Result<f64, String> {
+/// The Peirce bending length (m) on the mesh along `dir`: half the overhang that droops
+/// 41.5°. The cantilever is clamped at x = 0, so weft swaps the fabric's directions (the
+/// mesh is symmetric under x ↔ y).
+pub fn bending_length(m: &Material, dir: Direction, n: usize) -> Result<f64, MeshKesError> {
     let mut m = m.clone();
-    if !warp {
+    if dir == Direction::Weft {
         std::mem::swap(&mut m.bending_warp, &mut m.bending_weft);
         std::mem::swap(&mut m.tensile_warp, &mut m.tensile_weft);
     }
@@ -282,9 +316,7 @@ pub fn bending_length(m: &Material, warp: bool, n: usize) -> Result<f64, String>
     let target = 41.5f64.to_radians();
     let (mut lo, mut hi) = (0.5 * c0, 4.0 * c0);
     if droop(m, lo, n)? > target || droop(m, hi, n)? < target {
-        return Err(format!(
-            "the droop does not cross 41.5° between overhangs {lo} and {hi} m"
-        ));
+        return Err(MeshKesError::NoCrossing { lo, hi });
     }
     // 16 halvings of 3.5 c: the overhang to 5e-5 c.
     for _ in 0..16 {
@@ -300,7 +332,7 @@ pub fn bending_length(m: &Material, warp: bool, n: usize) -> Result<f64, String>
 
 /// Every mesh test of a fabric: parameters keyed like [`haptex_fabric::kes::KesReport`] with a
 /// `mesh.` prefix, and the tensile curves.
-pub fn run(f: &haptex_fabric::Fabric, n: usize) -> Result<MeshReport, String> {
+pub fn run(f: &haptex_fabric::Fabric, n: usize) -> Result<MeshReport, MeshKesError> {
     let m = Material::from_fabric(f);
     let mut params = Vec::new();
     let mut curves = Vec::new();
@@ -309,41 +341,42 @@ pub fn run(f: &haptex_fabric::Fabric, n: usize) -> Result<MeshReport, String> {
         recovered,
         rel_err: (recovered - measured) / measured,
     };
-    for (dir, warp) in [("warp", true), ("weft", false)] {
-        let v = |k: &str| if warp { f.warp(k) } else { f.weft(k) };
-        let ([emt, lt, wt, rt], c) = tensile(&m, warp, n)?;
-        params.push((format!("mesh.EMT.{dir}"), rec(v("EMT"), emt)));
-        params.push((format!("mesh.LT.{dir}"), rec(v("LT"), lt)));
-        params.push((format!("mesh.WT.{dir}"), rec(v("WT"), wt)));
-        params.push((format!("mesh.RT.{dir}"), rec(v("RT"), rt)));
+    for d in Direction::BOTH {
+        let dir = d.as_str();
+        let v = |k: KesKey| f.along(k, d);
+        let ([emt, lt, wt, rt], c) = tensile(&m, d, n)?;
+        params.push((format!("mesh.EMT.{dir}"), rec(v(KesKey::Emt), emt)));
+        params.push((format!("mesh.LT.{dir}"), rec(v(KesKey::Lt), lt)));
+        params.push((format!("mesh.WT.{dir}"), rec(v(KesKey::Wt), wt)));
+        params.push((format!("mesh.RT.{dir}"), rec(v(KesKey::Rt), rt)));
         curves.push(Curve {
             name: format!("mesh tensile {dir}"),
             x: "strain (%)".into(),
             y: "tension (gf/cm)".into(),
             points: c,
         });
-        let ([b, hb], c) = bending(&m, warp, n)?;
-        params.push((format!("mesh.B.{dir}"), rec(v("B"), b)));
-        params.push((format!("mesh.2HB.{dir}"), rec(v("2HB"), hb)));
+        let ([b, hb], c) = bending(&m, d, n)?;
+        params.push((format!("mesh.B.{dir}"), rec(v(KesKey::B), b)));
+        params.push((format!("mesh.2HB.{dir}"), rec(v(KesKey::TwoHb), hb)));
         curves.push(Curve {
             name: format!("mesh bending {dir}"),
             x: "curvature (1/cm)".into(),
             y: "moment (gf·cm/cm)".into(),
             points: c,
         });
-        let c_m = bending_length(&m, warp, n)?;
-        let c_kes = (v("B") / (f.value("W") * 1e-3)).cbrt();
+        let c_m = bending_length(&m, d, n)?;
+        let c_kes = (v(KesKey::B) / (f.value(KesKey::W) * 1e-3)).cbrt();
         params.push((
             format!("mesh.bending_length_cm.{dir}"),
             rec(c_kes, 100.0 * c_m),
         ));
     }
-    let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
+    let mean = |k: KesKey| 0.5 * (f.warp(k) + f.weft(k));
     // One shear angle: against the mean of the warp and weft values.
     let ([g, hg, hg5], c) = shear(&m, n)?;
-    params.push(("mesh.G".into(), rec(mean("G"), g)));
-    params.push(("mesh.2HG".into(), rec(mean("2HG"), hg)));
-    params.push(("mesh.2HG5".into(), rec(mean("2HG5"), hg5)));
+    params.push(("mesh.G".into(), rec(mean(KesKey::G), g)));
+    params.push(("mesh.2HG".into(), rec(mean(KesKey::TwoHg), hg)));
+    params.push(("mesh.2HG5".into(), rec(mean(KesKey::TwoHg5), hg5)));
     curves.push(Curve {
         name: "mesh shear".into(),
         x: "shear angle (deg)".into(),

@@ -171,6 +171,6 @@ fn damping_slows_the_cloth_and_bad_values_are_rejected() {
     let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
     for bad in [-1.0, f64::NAN, 1e9] {
         let e = c.set_damping(bad).expect_err("bad damping");
-        assert!(e.contains("damping"), "{e}");
+        assert!(e.to_string().contains("damping"), "{e}");
     }
 }

@@ -1,6 +1,6 @@
 //! Virtual KES-F tests on the large-scale model's mesh recover the fabric's parameters.
 
-use haptex_fabric::{Library, Material};
+use haptex_fabric::{Direction, KesKey, Library, Material};
 
 #[test]
 fn mesh_kes_tests_recover_the_input() {
@@ -34,9 +34,10 @@ fn mesh_kes_tests_recover_the_input() {
     }
     let f = lib.get("royal-target").expect("fabric");
     let m = Material::from_fabric(&f);
-    let c_kes = (f.warp("B") / (f.value("W") * 1e-3)).cbrt() / 100.0;
+    let c_kes = (f.warp(KesKey::B) / (f.value(KesKey::W) * 1e-3)).cbrt() / 100.0;
     let err = |n: usize| {
-        (haptex_cloth::meshkes::bending_length(&m, true, n).expect("cantilever") / c_kes - 1.0)
+        (haptex_cloth::meshkes::bending_length(&m, Direction::Warp, n).expect("cantilever") / c_kes
+            - 1.0)
             .abs()
     };
     let (coarse, fine) = (err(11), err(21));

@@ -9,6 +9,30 @@
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// Why the estimation rules could not complete a row.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum EstimateError {
+    /// The rules embedded from `fabrics/estimation-rules.json` do not parse.
+    #[error("the embedded estimation rules are unreadable")]
+    Rules(#[source] serde_json::Error),
+    /// A class value the rules need is not in the rules file.
+    #[error("no class value for {key}")]
+    NoClassValue {
+        /// The parameter.
+        key: String,
+    },
+    /// An identity solved for a missing parameter gave a non-positive value.
+    #[error("{key}: the identity gives a non-positive value {value}")]
+    NonPositive {
+        /// The parameter solved for.
+        key: &'static str,
+        /// What the identity gave.
+        value: f64,
+    },
+}
 
 /// One parameter of a fabric being completed (scalars have `weft == warp`).
 #[derive(Clone, Debug, PartialEq)]
@@ -95,24 +119,23 @@ fn rnd(x: f64) -> f64 {
 
 /// Complete `p` (keyed by parameter) by the rules, for a fabric of `kind`. An error names
 /// the rule that failed and its value.
-pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<(), String> {
-    let rules: Rules = serde_json::from_str(RULES)
-        .map_err(|e| format!("the embedded estimation rules are unreadable: {e}"))?;
+pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<(), EstimateError> {
+    let rules: Rules = serde_json::from_str(RULES).map_err(EstimateError::Rules)?;
     let class = if kind == "denim" { "denim" } else { "generic" };
-    let class_value = |key: &str| -> Result<(f64, String), String> {
+    let class_value = |key: &str| -> Result<(f64, String), EstimateError> {
         rules
             .classes
             .get(class)
             .and_then(|c| c.get(key))
             .or_else(|| rules.classes.get("generic").and_then(|c| c.get(key)))
             .map(|c| (c.value, c.rule.clone()))
-            .ok_or_else(|| format!("no class value for {key}"))
+            .ok_or_else(|| EstimateError::NoClassValue {
+                key: key.to_string(),
+            })
     };
     let (f_max, p_max) = (rules.f_max_gf_per_cm, rules.p_max_gf_per_cm2);
     let key = |k: &str| -> &'static str {
-        crate::fabric::parameter_keys()
-            .find(|s| *s == k)
-            .unwrap_or("?")
+        crate::key::KesKey::parse(k).map_or("?", crate::key::KesKey::as_str)
     };
     // Tensile, per direction: WT = LT · 500 · (EMT/100) / 2, solved for the one missing.
     let tensile = |p: &mut BTreeMap<&'static str, Entry>, forced: Option<&'static str>| {
@@ -156,7 +179,7 @@ pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<
     // Compression: WC = LC · 50 · (T0 − TM)[cm] / 2, solved for the one missing.
     let compression = |p: &mut BTreeMap<&'static str, Entry>,
                        forced: Option<&'static str>|
-     -> Result<(), String> {
+     -> Result<(), EstimateError> {
         let quad = ["T0", "TM", "LC", "WC"];
         let missing: Vec<&str> = quad
             .iter()
@@ -190,7 +213,10 @@ pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<
             ),
         };
         if v.is_nan() || v <= 0.0 {
-            return Err(format!("{m}: the identity gives a non-positive value {v}"));
+            return Err(EstimateError::NonPositive {
+                key: key(m),
+                value: v,
+            });
         }
         p.insert(
             key(m),

@@ -10,17 +10,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// Where a value comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Provenance {
-    /// Copied from the cited source.
-    Measured,
-    /// A documented transformation of measured numbers.
-    Converted,
-    /// Not determined by a measurement of this fabric.
-    Estimated,
-}
+pub use crate::import::import_csv;
+use crate::key::Shape;
+pub use crate::key::{Direction, KesKey, KesParams, KesValue, Provenance};
 
 /// Fabric construction class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -62,62 +54,6 @@ impl Kind {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Shape {
-    Directional,
-    Scalar,
-    Surface,
-}
-
-/// The 18 parameters: key, unit string, shape, plausible range (inclusive).
-const SPEC: [(&str, &str, Shape, f64, f64); 18] = [
-    ("W", "mg/cm2", Shape::Scalar, 1.0, 100.0),
-    ("T0", "mm", Shape::Scalar, 0.05, 10.0),
-    ("TM", "mm", Shape::Scalar, 0.02, 10.0),
-    ("LT", "-", Shape::Directional, 0.3, 1.2),
-    ("WT", "gf.cm/cm2", Shape::Directional, 0.1, 600.0),
-    ("RT", "%", Shape::Directional, 10.0, 100.0),
-    ("EMT", "%", Shape::Directional, 0.5, 200.0),
-    ("B", "gf.cm2/cm", Shape::Directional, 0.001, 5.0),
-    ("2HB", "gf.cm/cm", Shape::Directional, 0.0005, 5.0),
-    ("G", "gf/cm.deg", Shape::Directional, 0.05, 20.0),
-    ("2HG", "gf/cm", Shape::Directional, 0.01, 30.0),
-    ("2HG5", "gf/cm", Shape::Directional, 0.02, 40.0),
-    ("LC", "-", Shape::Scalar, 0.05, 1.2),
-    ("WC", "gf.cm/cm2", Shape::Scalar, 0.005, 5.0),
-    ("RC", "%", Shape::Scalar, 10.0, 100.0),
-    ("MIU", "-", Shape::Surface, 0.05, 1.0),
-    ("MMD", "-", Shape::Surface, 0.001, 0.2),
-    ("SMD", "um", Shape::Surface, 0.2, 50.0),
-];
-
-/// Parameter keys in file order.
-pub fn parameter_keys() -> impl Iterator<Item = &'static str> {
-    SPEC.iter().map(|s| s.0)
-}
-
-/// Unit string of a parameter.
-pub fn unit_of(key: &str) -> &'static str {
-    SPEC.iter().find(|s| s.0 == key).map_or("", |s| s.1)
-}
-
-/// One parameter of one fabric.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct KesValue {
-    /// Warp value (the value itself for scalars).
-    pub warp: f64,
-    /// Weft value (equal to warp for scalars).
-    pub weft: f64,
-    /// True for warp/weft pairs.
-    pub directional: bool,
-    /// Provenance.
-    pub provenance: Provenance,
-    /// The rule for converted/estimated values.
-    pub rule: Option<String>,
-    /// Where a measured value comes from, when not the citation.
-    pub source: Option<String>,
-}
-
 /// A validated fabric.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Fabric {
@@ -135,42 +71,39 @@ pub struct Fabric {
     pub notes: Option<String>,
     /// Where it was loaded from (`embedded:<name>.toml` or a path).
     pub origin: String,
-    /// The 18 KES-F parameters by key.
-    pub params: BTreeMap<String, KesValue>,
+    /// The 18 KES-F parameters.
+    pub params: KesParams,
 }
 
 impl Fabric {
-    /// A parameter (always present in a validated fabric).
-    pub fn get(&self, key: &str) -> &KesValue {
-        static MISSING: KesValue = KesValue {
-            warp: f64::NAN,
-            weft: f64::NAN,
-            directional: false,
-            provenance: Provenance::Estimated,
-            rule: None,
-            source: None,
-        };
-        self.params.get(key).unwrap_or(&MISSING)
+    /// A parameter.
+    pub fn get(&self, key: KesKey) -> &KesValue {
+        self.params.get(key)
     }
 
     /// Warp value of a parameter.
-    pub fn warp(&self, key: &str) -> f64 {
+    pub fn warp(&self, key: KesKey) -> f64 {
         self.get(key).warp
     }
 
     /// Weft value of a parameter.
-    pub fn weft(&self, key: &str) -> f64 {
+    pub fn weft(&self, key: KesKey) -> f64 {
         self.get(key).weft
     }
 
+    /// Value of a parameter along a direction.
+    pub fn along(&self, key: KesKey, d: Direction) -> f64 {
+        self.get(key).along(d)
+    }
+
     /// Scalar value of a parameter.
-    pub fn value(&self, key: &str) -> f64 {
+    pub fn value(&self, key: KesKey) -> f64 {
         self.get(key).warp
     }
 
     /// Weight per area, g/m² (for listing).
     pub fn weight_g_m2(&self) -> f64 {
-        self.value("W") * 10.0
+        self.value(KesKey::W) * 10.0
     }
 
     /// Short source (first clause of the citation).
@@ -186,14 +119,16 @@ impl Fabric {
 
 /// Problems with fabric files.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum FabricError {
     /// The file cannot be read.
-    #[error("{file}: cannot read: {error}")]
+    #[error("{file}: cannot read")]
     Io {
         /// File.
         file: String,
         /// Why.
-        error: String,
+        #[source]
+        source: std::io::Error,
     },
     /// Validation failed; one line per problem.
     #[error("{}", issues.join("\n"))]
@@ -211,7 +146,20 @@ pub enum FabricError {
     },
 }
 
-fn name_ok(s: &str) -> bool {
+/// An error and its sources, `": "`-separated (as `anyhow` prints `{:#}`), for the
+/// one-line issues of a library or an import.
+pub(crate) fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        src = c.source();
+    }
+    s
+}
+
+pub(crate) fn name_ok(s: &str) -> bool {
     !s.is_empty()
         && s.split('-').all(|p| {
             !p.is_empty()
@@ -321,14 +269,16 @@ pub fn parse_fabric(
     match table.get("params") {
         Some(toml::Value::Table(pt)) => {
             for k in pt.keys() {
-                if !SPEC.iter().any(|s| s.0 == k) {
+                if KesKey::parse(k).is_none() {
                     err(
                         &format!("params.{k}"),
                         format!("unknown parameter (value {})", pt[k]),
                     );
                 }
             }
-            for &(key, unit, shape, lo, hi) in &SPEC {
+            for kk in KesKey::ALL {
+                let (key, unit, shape) = (kk.as_str(), kk.unit(), kk.shape());
+                let (lo, hi) = kk.range();
                 let path = format!("params.{key}");
                 let Some(entry) = pt.get(key) else {
                     err(&path, "missing parameter".into());
@@ -515,6 +465,18 @@ pub fn parse_fabric(
     if !issues.is_empty() {
         return Err(FabricError::Invalid { issues });
     }
+    // Every key has a value here: a missing or malformed one is an issue above.
+    let mut values = Vec::with_capacity(KesKey::ALL.len());
+    for k in KesKey::ALL {
+        match params.remove(k.as_str()) {
+            Some(v) => values.push(v),
+            None => issues.push(format!("{file}: params.{k}: missing parameter")),
+        }
+    }
+    let params = match <[KesValue; 18]>::try_from(values) {
+        Ok(v) if issues.is_empty() => KesParams::new(v),
+        _ => return Err(FabricError::Invalid { issues }),
+    };
     Ok(Fabric {
         name,
         kind: kind.unwrap_or(Kind::Other),
@@ -530,9 +492,9 @@ pub fn parse_fabric(
 /// Load a fabric file from disk.
 pub fn load_file(path: &Path) -> Result<Fabric, FabricError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| FabricError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| FabricError::Io {
         file: file.clone(),
-        error: e.to_string(),
+        source,
     })?;
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
     parse_fabric(&text, &file, stem, &file)
@@ -596,7 +558,7 @@ impl Library {
                     fabrics.insert(f.name.clone(), f);
                 }
                 Err(FabricError::Invalid { issues: i }) => issues.extend(i),
-                Err(e) => issues.push(e.to_string()),
+                Err(e) => issues.push(chain(&e)),
             }
         }
         if issues.is_empty() {
@@ -625,7 +587,7 @@ impl Library {
                     lib.fabrics.insert(f.name.clone(), f);
                 }
                 Err(FabricError::Invalid { issues: i }) => issues.extend(i),
-                Err(e) => issues.push(e.to_string()),
+                Err(e) => issues.push(chain(&e)),
             }
         }
         if issues.is_empty() {
@@ -647,282 +609,5 @@ impl Library {
                 name: name_or_path.to_string(),
                 known: self.fabrics.keys().cloned().collect::<Vec<_>>().join(", "),
             })
-    }
-}
-
-/// Columns of the CSV import.
-const CSV_SCALARS: [&str; 7] = ["W", "T0", "TM", "LC", "WC", "RC", "name"];
-
-/// Import a plain CSV of KES-F values (layout in `FORMAT.md`): returns the TOML texts by
-/// name. Every cell given is imported as measured. Without `estimate` every cell is
-/// required; with it the empty ones are filled by the estimation rules of `FORMAT.md`
-/// (identities as converted, the rest estimated, each with its rule). All-or-nothing: any
-/// error fails the whole import.
-pub fn import_csv(
-    text: &str,
-    file: &str,
-    citation: Option<&str>,
-    license: Option<&str>,
-    estimate: bool,
-) -> Result<Vec<(String, String)>, FabricError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
-    let headers = rdr
-        .headers()
-        .map_err(|e| FabricError::Invalid {
-            issues: vec![format!("{file}: header: {e}")],
-        })?
-        .clone();
-    let mut issues = Vec::new();
-    let known = |h: &str| -> bool {
-        CSV_SCALARS.contains(&h)
-            || [
-                "kind",
-                "description",
-                "citation",
-                "license",
-                "notes",
-                "MIU",
-                "MMD",
-                "SMD",
-            ]
-            .contains(&h)
-            || SPEC.iter().any(|s| {
-                s.2 != Shape::Scalar
-                    && (h == format!("{}_warp", s.0) || h == format!("{}_weft", s.0))
-            })
-    };
-    let mut seen = std::collections::BTreeSet::new();
-    for h in headers.iter() {
-        if !known(h) {
-            issues.push(format!("{file}: header: unknown column '{h}'"));
-        }
-        if !seen.insert(h.to_string()) {
-            issues.push(format!("{file}: header: duplicate column '{h}'"));
-        }
-    }
-    let col = |h: &str| headers.iter().position(|x| x == h);
-    let mut required: Vec<String> = vec![
-        "name".into(),
-        "kind".into(),
-        "W".into(),
-        "T0".into(),
-        "TM".into(),
-        "LC".into(),
-        "WC".into(),
-        "RC".into(),
-    ];
-    for s in SPEC.iter().filter(|s| s.2 == Shape::Directional) {
-        required.push(format!("{}_warp", s.0));
-        required.push(format!("{}_weft", s.0));
-    }
-    for r in &required {
-        if col(r).is_none() {
-            issues.push(format!("{file}: header: required column '{r}' missing"));
-        }
-    }
-    for s in ["MIU", "MMD", "SMD"] {
-        if col(s).is_none()
-            && (col(&format!("{s}_warp")).is_none() || col(&format!("{s}_weft")).is_none())
-        {
-            issues.push(format!(
-                "{file}: header: column '{s}' (or '{s}_warp' and '{s}_weft') missing"
-            ));
-        }
-    }
-    if !issues.is_empty() {
-        return Err(FabricError::Invalid { issues });
-    }
-    let mut out = Vec::new();
-    let mut names = std::collections::BTreeSet::new();
-    for (ri, rec) in rdr.records().enumerate() {
-        let row = ri + 2;
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                issues.push(format!("{file}: row {row}: {e}"));
-                continue;
-            }
-        };
-        if rec.iter().all(|c| c.is_empty()) {
-            continue;
-        }
-        let cell = |h: &str| col(h).and_then(|i| rec.get(i)).unwrap_or("").to_string();
-        let name = cell("name");
-        let tag = format!("{file}: row {row} ({name})");
-        if !name_ok(&name) || !names.insert(name.clone()) {
-            issues.push(format!(
-                "{tag}: column 'name': must be lowercase-hyphenated and unique (value {name:?})"
-            ));
-            continue;
-        }
-        let cit = {
-            let c = cell("citation");
-            if c.is_empty() {
-                citation.unwrap_or("").to_string()
-            } else {
-                c
-            }
-        };
-        let lic = {
-            let c = cell("license");
-            if c.is_empty() {
-                license.unwrap_or("").to_string()
-            } else {
-                c
-            }
-        };
-        if cit.is_empty() || lic.is_empty() {
-            issues.push(format!(
-                "{tag}: no citation or license (give the columns or --citation/--license)"
-            ));
-            continue;
-        }
-        let mut t = String::new();
-        t.push_str(
-            "# Imported from a CSV of KES-F values by `haptex fabric import`; see FORMAT.md.\n",
-        );
-        t.push_str("format = \"haptex-fabric/1\"\n");
-        t.push_str(&format!("name = {name:?}\nkind = {:?}\n", cell("kind")));
-        let desc = {
-            let d = cell("description");
-            if d.is_empty() {
-                format!("{name} (imported from {file})")
-            } else {
-                d
-            }
-        };
-        t.push_str(&format!(
-            "description = {desc:?}\n\n[source]\ncitation = {cit:?}\nlicense = {lic:?}\n"
-        ));
-        let notes = cell("notes");
-        if !notes.is_empty() {
-            t.push_str(&format!("notes = {notes:?}\n"));
-        }
-        t.push_str("\n[params]\n");
-        let src = format!("{file}, row {row}");
-        let mut bad = false;
-        // The cell of a column: None when empty, an issue when not a number.
-        let mut number = |h: &str, issues: &mut Vec<String>| -> Option<f64> {
-            let c = cell(h);
-            if c.is_empty() {
-                return None;
-            }
-            match c.parse::<f64>() {
-                Ok(x) if x.is_finite() => Some(x),
-                _ => {
-                    issues.push(format!("{tag}: column '{h}': not a number (value {c:?})"));
-                    bad = true;
-                    None
-                }
-            }
-        };
-        let mut params: BTreeMap<&'static str, crate::estimate::Entry> = BTreeMap::new();
-        let mut empty = Vec::new();
-        for &(key, _, shape, _, _) in &SPEC {
-            let split =
-                shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
-            let measured = |w: f64, f: f64| crate::estimate::Entry {
-                warp: w,
-                weft: f,
-                directional: split,
-                provenance: "measured",
-                rule: None,
-                source: Some(src.clone()),
-            };
-            if split {
-                let (cw, cf) = (format!("{key}_warp"), format!("{key}_weft"));
-                match (number(&cw, &mut issues), number(&cf, &mut issues)) {
-                    (Some(w), Some(f)) => {
-                        params.insert(key, measured(w, f));
-                    }
-                    (None, None) => empty.extend([cw, cf]),
-                    (one_w, one_f) => {
-                        // Half of a pair (estimation rule 0).
-                        let (have, miss, v) = match (one_w, one_f) {
-                            (Some(v), _) => (&cw, &cf, v),
-                            (_, Some(v)) => (&cf, &cw, v),
-                            _ => unreachable!("one of the pair is given"),
-                        };
-                        if estimate {
-                            params.insert(
-                                key,
-                                crate::estimate::Entry {
-                                    provenance: "estimated",
-                                    rule: Some(format!(
-                                        "{have} measured ({v:?}); {miss} missing in the CSV, taken equal to it"
-                                    )),
-                                    ..measured(v, v)
-                                },
-                            );
-                        } else {
-                            empty.push(miss.clone());
-                        }
-                    }
-                }
-            } else {
-                match number(key, &mut issues) {
-                    Some(v) => {
-                        params.insert(key, measured(v, v));
-                    }
-                    None => empty.push(key.to_string()),
-                }
-            }
-        }
-        if !estimate && !empty.is_empty() {
-            for h in &empty {
-                if cell(h).is_empty() {
-                    issues.push(format!(
-                        "{tag}: column '{h}': empty; fill it or use --estimate"
-                    ));
-                }
-            }
-            continue;
-        }
-        if bad {
-            continue;
-        }
-        if estimate && let Err(e) = crate::estimate::fill(&mut params, &cell("kind")) {
-            issues.push(format!("{tag}: {e}"));
-            continue;
-        }
-        for &(key, unit, _, _, _) in &SPEC {
-            let k = if key.starts_with(|c: char| c.is_ascii_digit()) {
-                format!("{key:?}")
-            } else {
-                key.to_string()
-            };
-            let Some(e) = params.get(key) else {
-                issues.push(format!("{tag}: {key}: no value after the estimation rules"));
-                continue;
-            };
-            let vals = if e.directional {
-                format!("warp = {:?}, weft = {:?}", e.warp, e.weft)
-            } else {
-                format!("value = {:?}", e.warp)
-            };
-            let mut extra = String::new();
-            if let Some(r) = &e.rule {
-                extra.push_str(&format!(", rule = {r:?}"));
-            }
-            if let Some(s) = &e.source {
-                extra.push_str(&format!(", source = {s:?}"));
-            }
-            t.push_str(&format!(
-                "{k} = {{ {vals}, unit = {unit:?}, provenance = {:?}{extra} }}\n",
-                e.provenance
-            ));
-        }
-        match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
-            Ok(_) => out.push((name, t)),
-            Err(FabricError::Invalid { issues: i }) => issues.extend(i),
-            Err(e) => issues.push(e.to_string()),
-        }
-    }
-    if issues.is_empty() {
-        Ok(out)
-    } else {
-        Err(FabricError::Invalid { issues })
     }
 }

@@ -17,7 +17,7 @@
 //! These tests exercise the material laws (history, Jenkins slip, numerical reading of
 //! the curves); the mesh-level versions come with the large-scale model.
 
-use crate::fabric::Fabric;
+use crate::fabric::{Fabric, KesKey};
 use crate::material::{Bending, Compression, Jenkins, Shear, Tensile};
 use crate::units::*;
 use serde::Serialize;
@@ -339,34 +339,34 @@ pub fn run(f: &Fabric) -> KesReport {
     let mut params = BTreeMap::new();
     let mut curves = Vec::new();
     for (dir, sel) in [("warp", true), ("weft", false)] {
-        let v = |k: &str| if sel { f.warp(k) } else { f.weft(k) };
-        let t = Tensile::from_kes(v("LT"), v("EMT"), v("RT"));
+        let v = |k: KesKey| if sel { f.warp(k) } else { f.weft(k) };
+        let t = Tensile::from_kes(v(KesKey::Lt), v(KesKey::Emt), v(KesKey::Rt));
         let ([emt, lt, wt, rt], c) = tensile_test(&t);
-        params.insert(format!("EMT.{dir}"), rec(v("EMT"), emt));
-        params.insert(format!("LT.{dir}"), rec(v("LT"), lt));
-        params.insert(format!("WT.{dir}"), rec(v("WT"), wt));
-        params.insert(format!("RT.{dir}"), rec(v("RT"), rt));
+        params.insert(format!("EMT.{dir}"), rec(v(KesKey::Emt), emt));
+        params.insert(format!("LT.{dir}"), rec(v(KesKey::Lt), lt));
+        params.insert(format!("WT.{dir}"), rec(v(KesKey::Wt), wt));
+        params.insert(format!("RT.{dir}"), rec(v(KesKey::Rt), rt));
         curves.push(Curve {
             name: format!("tensile {dir}"),
             x: "strain (%)".into(),
             y: "tension (gf/cm)".into(),
             points: c,
         });
-        let s = Shear::from_kes(v("G"), v("2HG"), v("2HG5"));
+        let s = Shear::from_kes(v(KesKey::G), v(KesKey::TwoHg), v(KesKey::TwoHg5));
         let ([g, hg, hg5], c) = shear_test(&s);
-        params.insert(format!("G.{dir}"), rec(v("G"), g));
-        params.insert(format!("2HG.{dir}"), rec(v("2HG"), hg));
-        params.insert(format!("2HG5.{dir}"), rec(v("2HG5"), hg5));
+        params.insert(format!("G.{dir}"), rec(v(KesKey::G), g));
+        params.insert(format!("2HG.{dir}"), rec(v(KesKey::TwoHg), hg));
+        params.insert(format!("2HG5.{dir}"), rec(v(KesKey::TwoHg5), hg5));
         curves.push(Curve {
             name: format!("shear {dir}"),
             x: "shear angle (deg)".into(),
             y: "shear force (gf/cm)".into(),
             points: c,
         });
-        let b = Bending::from_kes(v("B"), v("2HB"));
+        let b = Bending::from_kes(v(KesKey::B), v(KesKey::TwoHb));
         let ([bb, hb], c) = bending_test(&b);
-        params.insert(format!("B.{dir}"), rec(v("B"), bb));
-        params.insert(format!("2HB.{dir}"), rec(v("2HB"), hb));
+        params.insert(format!("B.{dir}"), rec(v(KesKey::B), bb));
+        params.insert(format!("2HB.{dir}"), rec(v(KesKey::TwoHb), hb));
         curves.push(Curve {
             name: format!("bending {dir}"),
             x: "curvature (1/cm)".into(),
@@ -374,18 +374,23 @@ pub fn run(f: &Fabric) -> KesReport {
             points: c,
         });
         // Peirce cantilever on the elastic rigidity.
-        let q = mg_per_cm2_to_kg_per_m2(f.value("W")) * 9.80665;
+        let q = mg_per_cm2_to_kg_per_m2(f.value(KesKey::W)) * 9.80665;
         let c_m = bending_length(b.b, q);
-        let c_kes = (v("B") / (f.value("W") * 1e-3)).cbrt();
+        let c_kes = (v(KesKey::B) / (f.value(KesKey::W) * 1e-3)).cbrt();
         params.insert(format!("bending_length_cm.{dir}"), rec(c_kes, 100.0 * c_m));
     }
-    let c = Compression::from_kes(f.value("T0"), f.value("TM"), f.value("LC"), f.value("RC"));
+    let c = Compression::from_kes(
+        f.value(KesKey::T0),
+        f.value(KesKey::Tm),
+        f.value(KesKey::Lc),
+        f.value(KesKey::Rc),
+    );
     let ([t0, tm, lc, wc, rc], cc) = compression_test(&c);
-    params.insert("T0".into(), rec(f.value("T0"), t0));
-    params.insert("TM".into(), rec(f.value("TM"), tm));
-    params.insert("LC".into(), rec(f.value("LC"), lc));
-    params.insert("WC".into(), rec(f.value("WC"), wc));
-    params.insert("RC".into(), rec(f.value("RC"), rc));
+    params.insert("T0".into(), rec(f.value(KesKey::T0), t0));
+    params.insert("TM".into(), rec(f.value(KesKey::Tm), tm));
+    params.insert("LC".into(), rec(f.value(KesKey::Lc), lc));
+    params.insert("WC".into(), rec(f.value(KesKey::Wc), wc));
+    params.insert("RC".into(), rec(f.value(KesKey::Rc), rc));
     curves.push(Curve {
         name: "compression".into(),
         x: "thickness (mm)".into(),

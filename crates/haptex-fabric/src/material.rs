@@ -22,7 +22,7 @@
 //! measured) and `P_m` = 50 gf/cm² (where TM is measured); LC fixes `n_c` through WC, RC
 //! the unloading exponent.
 
-use crate::fabric::Fabric;
+use crate::fabric::{Fabric, KesKey};
 use crate::units::*;
 use serde::Serialize;
 
@@ -250,22 +250,30 @@ pub struct Material {
 impl Material {
     /// From a validated fabric.
     pub fn from_fabric(f: &Fabric) -> Material {
-        let mean = |k: &str| 0.5 * (f.warp(k) + f.weft(k));
+        let mean = |k: KesKey| 0.5 * (f.warp(k) + f.weft(k));
         Material {
-            density: mg_per_cm2_to_kg_per_m2(f.value("W")),
-            tensile_warp: Tensile::from_kes(f.warp("LT"), f.warp("EMT"), f.warp("RT")),
-            tensile_weft: Tensile::from_kes(f.weft("LT"), f.weft("EMT"), f.weft("RT")),
-            shear: Shear::from_kes(mean("G"), mean("2HG"), mean("2HG5")),
-            bending_warp: Bending::from_kes(f.warp("B"), f.warp("2HB")),
-            bending_weft: Bending::from_kes(f.weft("B"), f.weft("2HB")),
-            compression: Compression::from_kes(
-                f.value("T0"),
-                f.value("TM"),
-                f.value("LC"),
-                f.value("RC"),
+            density: mg_per_cm2_to_kg_per_m2(f.value(KesKey::W)),
+            tensile_warp: Tensile::from_kes(
+                f.warp(KesKey::Lt),
+                f.warp(KesKey::Emt),
+                f.warp(KesKey::Rt),
             ),
-            miu: mean("MIU"),
-            smd_m: mean("SMD") * 1e-6,
+            tensile_weft: Tensile::from_kes(
+                f.weft(KesKey::Lt),
+                f.weft(KesKey::Emt),
+                f.weft(KesKey::Rt),
+            ),
+            shear: Shear::from_kes(mean(KesKey::G), mean(KesKey::TwoHg), mean(KesKey::TwoHg5)),
+            bending_warp: Bending::from_kes(f.warp(KesKey::B), f.warp(KesKey::TwoHb)),
+            bending_weft: Bending::from_kes(f.weft(KesKey::B), f.weft(KesKey::TwoHb)),
+            compression: Compression::from_kes(
+                f.value(KesKey::T0),
+                f.value(KesKey::Tm),
+                f.value(KesKey::Lc),
+                f.value(KesKey::Rc),
+            ),
+            miu: mean(KesKey::Miu),
+            smd_m: mean(KesKey::Smd) * 1e-6,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! virtual KES-F tests recover every shipped fabric's parameters.
 
 use haptex_fabric::fabric::{EMBEDDED, import_csv, parse_fabric};
-use haptex_fabric::{Library, kes};
+use haptex_fabric::{KesKey, Library, kes};
 
 #[test]
 fn every_shipped_fabric_loads() {
@@ -11,7 +11,7 @@ fn every_shipped_fabric_loads() {
     assert!(lib.fabrics.len() >= 16);
     for f in lib.fabrics.values() {
         assert_eq!(f.params.len(), 18, "{}", f.name);
-        for (k, v) in &f.params {
+        for (k, v) in f.params.iter() {
             assert!(v.warp.is_finite() && v.weft.is_finite(), "{} {k}", f.name);
         }
     }
@@ -130,7 +130,7 @@ fn csv_import_round_trips_and_rejects_gaps() {
     let f = lib.get("kumari2016-denim-c").expect("fabric");
     let mut header = vec!["name".to_string(), "kind".to_string()];
     let mut row = vec!["lab-denim".to_string(), "denim".to_string()];
-    for k in haptex_fabric::fabric::parameter_keys() {
+    for k in KesKey::ALL {
         let v = f.get(k);
         if v.directional {
             header.push(format!("{k}_warp"));
@@ -153,11 +153,11 @@ fn csv_import_round_trips_and_rejects_gaps() {
     .expect("import");
     assert_eq!(out.len(), 1);
     let g = parse_fabric(&out[0].1, "lab-denim.toml", "lab-denim", "test").expect("valid file");
-    for k in haptex_fabric::fabric::parameter_keys() {
+    for k in KesKey::ALL {
         assert_eq!(g.warp(k), f.warp(k), "{k}");
     }
     // An empty cell is named.
-    let gap = csv.replacen(&format!(",{},", f.value("TM")), ",,", 1);
+    let gap = csv.replacen(&format!(",{},", f.value(KesKey::Tm)), ",,", 1);
     let e = import_csv(&gap, "lab.csv", Some("c"), Some("l"), false).expect_err("gap");
     assert!(
         e.to_string().contains("column 'TM'") && e.to_string().contains("row 2"),
@@ -181,7 +181,7 @@ fn csv_import_with_estimates_gives_back_the_library_denims() {
     for (name, toml) in &out {
         let g = parse_fabric(toml, name, name, "test").expect("valid file");
         let f = lib.get(name).expect("library fabric");
-        for k in haptex_fabric::fabric::parameter_keys().filter(|k| *k != "MIU") {
+        for k in KesKey::ALL.into_iter().filter(|k| *k != KesKey::Miu) {
             let (a, b) = (g.get(k), f.get(k));
             for (x, y) in [(a.warp, b.warp), (a.weft, b.weft)] {
                 assert!(
@@ -222,14 +222,14 @@ fn csv_import_with_estimates_gives_back_the_library_denims() {
     let csv = format!("{}\n{}\n", keys.join(","), row.join(","));
     let out = import_csv(&csv, "lab.csv", None, None, true).expect("import");
     let g = parse_fabric(&out[0].1, "lab-twill.toml", "lab-twill", "test").expect("valid");
-    let wt = g.get("WT");
+    let wt = g.get(KesKey::Wt);
     assert_eq!(wt.provenance, haptex_fabric::fabric::Provenance::Converted);
     assert!(
         (wt.warp - 0.61 * 500.0 * 0.042 / 2.0).abs() < 1e-3,
         "{}",
         wt.warp
     );
-    let b = g.get("B");
+    let b = g.get(KesKey::B);
     assert!(b.weft == 0.09 && b.provenance == haptex_fabric::fabric::Provenance::Estimated);
     assert!(
         out[0]

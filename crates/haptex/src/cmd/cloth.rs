@@ -4,7 +4,7 @@
 use crate::cmd::fabric::resolve;
 use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use haptex_cloth::lsm::{Clamp, Cloth};
 use haptex_fabric::Material;
 use serde::Serialize;
@@ -119,11 +119,10 @@ fn simulate(
     h: f64,
     seconds: f64,
 ) -> Result<(Cloth, Vec<f64>, Option<f64>)> {
-    let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    let mut c = Cloth::new(m, n, a.side, clamp, h)?;
     c.iterations = a.iterations;
     c.set_hysteresis(!a.elastic);
-    c.set_damping(a.damping)
-        .map_err(|e| anyhow::anyhow!("--damping: {e}"))?;
+    c.set_damping(a.damping).context("--damping")?;
     let steps = (seconds / h).round().max(1.0) as usize;
     let mut times = Vec::with_capacity(steps);
     let mut sags = Vec::with_capacity(steps);
@@ -285,10 +284,9 @@ fn accuracy(
     let n = 64;
     let steps = (2.0 / h).round().max(1.0) as usize;
     const CONVERGED: usize = 80;
-    let mut c = Cloth::new(m, n, a.side, clamp, h).map_err(anyhow::Error::msg)?;
+    let mut c = Cloth::new(m, n, a.side, clamp, h)?;
     c.set_hysteresis(hysteresis);
-    c.set_damping(a.damping)
-        .map_err(|e| anyhow::anyhow!("--damping: {e}"))?;
+    c.set_damping(a.damping).context("--damping")?;
     c.iterations = CONVERGED;
     let mut states = Vec::with_capacity(steps + 1);
     states.push(c.clone());

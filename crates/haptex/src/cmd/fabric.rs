@@ -3,7 +3,7 @@
 use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
-use haptex_fabric::fabric::{Fabric, Library, import_csv, parameter_keys, unit_of, user_dir};
+use haptex_fabric::fabric::{Fabric, KesKey, Library, import_csv, user_dir};
 use haptex_fabric::{Material, kes};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -76,12 +76,12 @@ pub struct FabricArgs {
 
 fn library() -> Result<Library> {
     let dir = user_dir();
-    Library::with_dir(dir.as_deref()).map_err(|e| anyhow::anyhow!("{e}"))
+    Ok(Library::with_dir(dir.as_deref())?)
 }
 
 /// Resolve a fabric by name or path.
 pub fn resolve(name: &str) -> Result<Fabric> {
-    library()?.get(name).map_err(|e| anyhow::anyhow!("{e}"))
+    Ok(library()?.get(name)?)
 }
 
 #[derive(Serialize)]
@@ -162,7 +162,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 s,
                 "## KES-F parameters\n\n| parameter | warp | weft | unit | provenance | rule / source |\n|---|---|---|---|---|---|"
             );
-            for k in parameter_keys() {
+            for k in KesKey::ALL {
                 let v = f.get(k);
                 let how = v.rule.clone().or(v.source.clone()).unwrap_or_default();
                 let how: String = how.chars().take(110).collect();
@@ -172,7 +172,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                         "| {k} | {} | {} | {} | {:?} | {how} |",
                         v.warp,
                         v.weft,
-                        unit_of(k),
+                        k.unit(),
                         v.provenance
                     );
                 } else {
@@ -180,7 +180,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                         s,
                         "| {k} | {} | | {} | {:?} | {how} |",
                         v.warp,
-                        unit_of(k),
+                        k.unit(),
                         v.provenance
                     );
                 }
@@ -237,7 +237,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                     bail!("--mesh-grid {mesh_grid} is invalid: between 5 and 65");
                 }
                 let (params, curves) = haptex_cloth::meshkes::run(&f, *mesh_grid)
-                    .map_err(|e| anyhow::anyhow!("mesh tests of {}: {e}", f.name))?;
+                    .with_context(|| format!("mesh tests of {}", f.name))?;
                 r.params.extend(params);
                 r.curves.extend(curves);
             }
@@ -315,8 +315,7 @@ pub fn run_cmd(a: &FabricArgs) -> Result<()> {
                 citation.as_deref(),
                 license.as_deref(),
                 *estimate,
-            )
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            )?;
             let dir = match out {
                 Some(d) => d.clone(),
                 None => user_dir().context("no user fabric folder (set HAPTEX_FABRICS or HOME)")?,

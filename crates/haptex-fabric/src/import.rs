@@ -1,0 +1,287 @@
+//! The CSV import of a lab's KES-F values (layout in `fabrics/FORMAT.md`): one
+//! `haptex-fabric/1` file per row, validated like any other file.
+
+use crate::fabric::{FabricError, chain, name_ok, parse_fabric};
+use crate::key::{KesKey, Shape};
+use std::collections::BTreeMap;
+
+/// Columns of the CSV import.
+const CSV_SCALARS: [&str; 7] = ["W", "T0", "TM", "LC", "WC", "RC", "name"];
+
+/// Import a plain CSV of KES-F values (layout in `FORMAT.md`): returns the TOML texts by
+/// name. Every cell given is imported as measured. Without `estimate` every cell is
+/// required; with it the empty ones are filled by the estimation rules of `FORMAT.md`
+/// (identities as converted, the rest estimated, each with its rule). All-or-nothing: any
+/// error fails the whole import.
+pub fn import_csv(
+    text: &str,
+    file: &str,
+    citation: Option<&str>,
+    license: Option<&str>,
+    estimate: bool,
+) -> Result<Vec<(String, String)>, FabricError> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| FabricError::Invalid {
+            issues: vec![format!("{file}: header: {e}")],
+        })?
+        .clone();
+    let mut issues = Vec::new();
+    let known = |h: &str| -> bool {
+        CSV_SCALARS.contains(&h)
+            || [
+                "kind",
+                "description",
+                "citation",
+                "license",
+                "notes",
+                "MIU",
+                "MMD",
+                "SMD",
+            ]
+            .contains(&h)
+            || KesKey::ALL.iter().any(|k| {
+                k.shape() != Shape::Scalar && (h == format!("{k}_warp") || h == format!("{k}_weft"))
+            })
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    for h in headers.iter() {
+        if !known(h) {
+            issues.push(format!("{file}: header: unknown column '{h}'"));
+        }
+        if !seen.insert(h.to_string()) {
+            issues.push(format!("{file}: header: duplicate column '{h}'"));
+        }
+    }
+    let col = |h: &str| headers.iter().position(|x| x == h);
+    let mut required: Vec<String> = vec![
+        "name".into(),
+        "kind".into(),
+        "W".into(),
+        "T0".into(),
+        "TM".into(),
+        "LC".into(),
+        "WC".into(),
+        "RC".into(),
+    ];
+    for k in KesKey::ALL
+        .iter()
+        .filter(|k| k.shape() == Shape::Directional)
+    {
+        required.push(format!("{k}_warp"));
+        required.push(format!("{k}_weft"));
+    }
+    for r in &required {
+        if col(r).is_none() {
+            issues.push(format!("{file}: header: required column '{r}' missing"));
+        }
+    }
+    for s in ["MIU", "MMD", "SMD"] {
+        if col(s).is_none()
+            && (col(&format!("{s}_warp")).is_none() || col(&format!("{s}_weft")).is_none())
+        {
+            issues.push(format!(
+                "{file}: header: column '{s}' (or '{s}_warp' and '{s}_weft') missing"
+            ));
+        }
+    }
+    if !issues.is_empty() {
+        return Err(FabricError::Invalid { issues });
+    }
+    let mut out = Vec::new();
+    let mut names = std::collections::BTreeSet::new();
+    for (ri, rec) in rdr.records().enumerate() {
+        let row = ri + 2;
+        let rec = match rec {
+            Ok(r) => r,
+            Err(e) => {
+                issues.push(format!("{file}: row {row}: {e}"));
+                continue;
+            }
+        };
+        if rec.iter().all(|c| c.is_empty()) {
+            continue;
+        }
+        let cell = |h: &str| col(h).and_then(|i| rec.get(i)).unwrap_or("").to_string();
+        let name = cell("name");
+        let tag = format!("{file}: row {row} ({name})");
+        if !name_ok(&name) || !names.insert(name.clone()) {
+            issues.push(format!(
+                "{tag}: column 'name': must be lowercase-hyphenated and unique (value {name:?})"
+            ));
+            continue;
+        }
+        let cit = {
+            let c = cell("citation");
+            if c.is_empty() {
+                citation.unwrap_or("").to_string()
+            } else {
+                c
+            }
+        };
+        let lic = {
+            let c = cell("license");
+            if c.is_empty() {
+                license.unwrap_or("").to_string()
+            } else {
+                c
+            }
+        };
+        if cit.is_empty() || lic.is_empty() {
+            issues.push(format!(
+                "{tag}: no citation or license (give the columns or --citation/--license)"
+            ));
+            continue;
+        }
+        let mut t = String::new();
+        t.push_str(
+            "# Imported from a CSV of KES-F values by `haptex fabric import`; see FORMAT.md.\n",
+        );
+        t.push_str("format = \"haptex-fabric/1\"\n");
+        t.push_str(&format!("name = {name:?}\nkind = {:?}\n", cell("kind")));
+        let desc = {
+            let d = cell("description");
+            if d.is_empty() {
+                format!("{name} (imported from {file})")
+            } else {
+                d
+            }
+        };
+        t.push_str(&format!(
+            "description = {desc:?}\n\n[source]\ncitation = {cit:?}\nlicense = {lic:?}\n"
+        ));
+        let notes = cell("notes");
+        if !notes.is_empty() {
+            t.push_str(&format!("notes = {notes:?}\n"));
+        }
+        t.push_str("\n[params]\n");
+        let src = format!("{file}, row {row}");
+        let mut bad = false;
+        // The cell of a column: None when empty, an issue when not a number.
+        let mut number = |h: &str, issues: &mut Vec<String>| -> Option<f64> {
+            let c = cell(h);
+            if c.is_empty() {
+                return None;
+            }
+            match c.parse::<f64>() {
+                Ok(x) if x.is_finite() => Some(x),
+                _ => {
+                    issues.push(format!("{tag}: column '{h}': not a number (value {c:?})"));
+                    bad = true;
+                    None
+                }
+            }
+        };
+        let mut params: BTreeMap<&'static str, crate::estimate::Entry> = BTreeMap::new();
+        let mut empty = Vec::new();
+        for kk in KesKey::ALL {
+            let (key, shape) = (kk.as_str(), kk.shape());
+            let split =
+                shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
+            let measured = |w: f64, f: f64| crate::estimate::Entry {
+                warp: w,
+                weft: f,
+                directional: split,
+                provenance: "measured",
+                rule: None,
+                source: Some(src.clone()),
+            };
+            if split {
+                let (cw, cf) = (format!("{key}_warp"), format!("{key}_weft"));
+                match (number(&cw, &mut issues), number(&cf, &mut issues)) {
+                    (Some(w), Some(f)) => {
+                        params.insert(key, measured(w, f));
+                    }
+                    (None, None) => empty.extend([cw, cf]),
+                    (one_w, one_f) => {
+                        // Half of a pair (estimation rule 0).
+                        let (have, miss, v) = match (one_w, one_f) {
+                            (Some(v), _) => (&cw, &cf, v),
+                            (_, Some(v)) => (&cf, &cw, v),
+                            _ => unreachable!("one of the pair is given"),
+                        };
+                        if estimate {
+                            params.insert(
+                                key,
+                                crate::estimate::Entry {
+                                    provenance: "estimated",
+                                    rule: Some(format!(
+                                        "{have} measured ({v:?}); {miss} missing in the CSV, taken equal to it"
+                                    )),
+                                    ..measured(v, v)
+                                },
+                            );
+                        } else {
+                            empty.push(miss.clone());
+                        }
+                    }
+                }
+            } else {
+                match number(key, &mut issues) {
+                    Some(v) => {
+                        params.insert(key, measured(v, v));
+                    }
+                    None => empty.push(key.to_string()),
+                }
+            }
+        }
+        if !estimate && !empty.is_empty() {
+            for h in &empty {
+                if cell(h).is_empty() {
+                    issues.push(format!(
+                        "{tag}: column '{h}': empty; fill it or use --estimate"
+                    ));
+                }
+            }
+            continue;
+        }
+        if bad {
+            continue;
+        }
+        if estimate && let Err(e) = crate::estimate::fill(&mut params, &cell("kind")) {
+            issues.push(format!("{tag}: {}", chain(&e)));
+            continue;
+        }
+        for kk in KesKey::ALL {
+            let (key, unit) = (kk.as_str(), kk.unit());
+            let k = if key.starts_with(|c: char| c.is_ascii_digit()) {
+                format!("{key:?}")
+            } else {
+                key.to_string()
+            };
+            let Some(e) = params.get(key) else {
+                issues.push(format!("{tag}: {key}: no value after the estimation rules"));
+                continue;
+            };
+            let vals = if e.directional {
+                format!("warp = {:?}, weft = {:?}", e.warp, e.weft)
+            } else {
+                format!("value = {:?}", e.warp)
+            };
+            let mut extra = String::new();
+            if let Some(r) = &e.rule {
+                extra.push_str(&format!(", rule = {r:?}"));
+            }
+            if let Some(s) = &e.source {
+                extra.push_str(&format!(", source = {s:?}"));
+            }
+            t.push_str(&format!(
+                "{k} = {{ {vals}, unit = {unit:?}, provenance = {:?}{extra} }}\n",
+                e.provenance
+            ));
+        }
+        match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
+            Ok(_) => out.push((name, t)),
+            Err(FabricError::Invalid { issues: i }) => issues.extend(i),
+            Err(e) => issues.push(chain(&e)),
+        }
+    }
+    if issues.is_empty() {
+        Ok(out)
+    } else {
+        Err(FabricError::Invalid { issues })
+    }
+}

@@ -5,6 +5,7 @@
 //! disturbance, the same loops as they run sampled at 1 kHz, and a robustness sweep over
 //! users ([`design`]); and the paper's own numbers to compare with ([`paper`]).
 
+pub mod campaign;
 pub mod design;
 pub mod fieldtest;
 pub mod paper;

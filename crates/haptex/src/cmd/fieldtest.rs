@@ -3,8 +3,9 @@
 use crate::output::Staged;
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
+use haptex_control::campaign::{Campaign, Claim, TransparentCheck, campaign};
 use haptex_control::design::{DesignKind, design};
-use haptex_control::fieldtest::{Profile, ProfileField, Run, RunMetrics, RunSpec, run};
+use haptex_control::fieldtest::{Profile, ProfileField, Run, RunMetrics, RunSpec};
 use haptex_control::params::ParamsFile;
 use haptex_device::users::population;
 use serde::Serialize;
@@ -68,14 +69,6 @@ pub struct FieldtestArgs {
 }
 
 #[derive(Serialize)]
-struct Claim {
-    claim: &'static str,
-    paper: &'static str,
-    measured: String,
-    holds: bool,
-}
-
-#[derive(Serialize)]
 struct Output<'a> {
     design: &'static str,
     k_v: f64,
@@ -86,16 +79,6 @@ struct Output<'a> {
     transparent_device: TransparentCheck,
     claims: Vec<Claim>,
     parameters_source: String,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct TransparentCheck {
-    /// Measured with C_m = C_g = 0, stiffest user, 0 N reference.
-    resistive_n_per_mps: f64,
-    /// K_v/(1 + K_v K_f).
-    predicted_n_per_mps: f64,
-    /// At the run's speed.
-    force_at_velocity_n: f64,
 }
 
 fn write_csv(path: &Path, r: &Run) -> Result<()> {
@@ -237,38 +220,13 @@ pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
         Some(r) => vec![r],
         None => vec![0.0, 1.0],
     };
-    let mut runs = Vec::new();
-    for (i, u) in users.iter().enumerate() {
-        for &r in &refs {
-            let s = RunSpec {
-                seed: a.seed.wrapping_mul(1000).wrapping_add(i as u64),
-                ..spec.clone()
-            };
-            runs.push((
-                i,
-                run(&s, *u, r).with_context(|| format!("user {} at {r} N", i + 1))?,
-            ));
-        }
-    }
-    // A transparent device (no viscosity) for the paper's 0.2 N at 0.1 m/s claim.
-    let mut tdev = params.device;
-    tdev.c_m = 0.0;
-    tdev.c_g = 0.0;
-    let tspec = RunSpec {
-        device: tdev,
-        ..spec.clone()
-    };
-    let trun = run(&tspec, params.human.stiffest(), 0.0).context("transparent-device run")?;
-    let k_f = runs
-        .first()
-        .map_or(d.force_loop.k_f, |_| a.k_f.unwrap_or(d.force_loop.k_f));
+    let Campaign {
+        runs,
+        transparent,
+        claims,
+        k_f,
+    } = campaign(&spec, &users, &refs, params.human.stiffest())?;
     let kv = d.velocity_loop.k_v;
-    let transparent = TransparentCheck {
-        resistive_n_per_mps: trun.metrics.resistive_n_per_mps,
-        predicted_n_per_mps: kv / (1.0 + kv * k_f),
-        force_at_velocity_n: trun.metrics.resistive_n_per_mps * a.velocity,
-    };
-    let claims = claims(&runs, transparent, a.velocity);
     let metrics: Vec<&RunMetrics> = runs.iter().map(|(_, r)| &r.metrics).collect();
     let out = Output {
         design: if a.auto { "auto" } else { "paper" },
@@ -329,74 +287,6 @@ fn profile_flag(f: ProfileField) -> &'static str {
         ProfileField::Ramp => "ramp time",
         _ => "cycles",
     }
-}
-
-fn claims(runs: &[(usize, Run)], t: TransparentCheck, v: f64) -> Vec<Claim> {
-    let at = |r: f64| runs.iter().filter(move |(_, x)| x.metrics.reference_n == r);
-    let worst_static_pct = runs
-        .iter()
-        .filter_map(|(_, x)| x.metrics.static_error_pct)
-        .fold(0.0_f64, |m, e| m.max(e.abs()));
-    let any_nonzero = runs.iter().any(|(_, x)| x.metrics.reference_n != 0.0);
-    let mut c = Vec::new();
-    if any_nonzero {
-        c.push(Claim {
-            claim: "static error",
-            paper: "< 2 %",
-            measured: format!("worst {worst_static_pct:.3} %"),
-            holds: worst_static_pct < 2.0,
-        });
-    }
-    c.push(Claim {
-        claim: "zero-force resistance of a transparent device",
-        paper: "0.2 N at 0.1 m/s",
-        measured: format!(
-            "{:.3} N/(m/s) measured (predicted {:.3}), i.e. {:.3} N at {v} m/s",
-            t.resistive_n_per_mps, t.predicted_n_per_mps, t.force_at_velocity_n
-        ),
-        holds: (t.resistive_n_per_mps * 0.1 - 0.2).abs() < 0.05,
-    });
-    let zero: Vec<&RunMetrics> = at(0.0).map(|(_, x)| &x.metrics).collect();
-    if !zero.is_empty() {
-        let st = zero
-            .iter()
-            .map(|m| m.static_error_n.abs())
-            .fold(0.0, f64::max);
-        let dy = zero
-            .iter()
-            .map(|m| m.moving_mean_error_n)
-            .fold(0.0, f64::max);
-        c.push(Claim {
-            claim: "exploration (0 N), static",
-            paper: "< 1 g (0.0098 N)",
-            measured: format!("worst {:.2} g", st / 9.80665e-3),
-            holds: st < 9.80665e-3,
-        });
-        c.push(Claim {
-            claim: "exploration (0 N), dynamic (mean while moving)",
-            paper: "within 10 g (0.098 N)",
-            measured: format!("worst {:.1} g at {v} m/s", dy / 9.80665e-3),
-            holds: dy < 9.80665e-2,
-        });
-    }
-    let manip: Vec<&RunMetrics> = runs
-        .iter()
-        .map(|(_, x)| &x.metrics)
-        .filter(|m| m.reference_n != 0.0)
-        .collect();
-    if !manip.is_empty() {
-        let worst = manip
-            .iter()
-            .map(|m| m.moving_mean_error_n.abs().max(m.static_error_n.abs()) / m.reference_n.abs())
-            .fold(0.0, f64::max);
-        c.push(Claim {
-            claim: "manipulation, static and dynamic",
-            paper: "within 5 % of the applied force",
-            measured: format!("worst {:.1} % at {v} m/s", 100.0 * worst),
-            holds: worst < 0.05,
-        });
-    }
-    c
 }
 
 fn opt(v: Option<f64>, p: usize) -> String {

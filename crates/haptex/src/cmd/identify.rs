@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use haptex_control::params::ParamsFile;
 use haptex_device::sim::Palm;
 use haptex_device::users::population;
-use haptex_device::{Finger, HumanParams, Plant};
+use haptex_device::{DeviceParams, Finger, HumanParams, Plant};
 use haptex_lti::Tf;
 use haptex_lti::freq::{Response, bode};
 use haptex_sysid::fit::{Identified, Param};
@@ -78,15 +78,16 @@ struct PaperTable1 {
 }
 
 fn paper_table1() -> PaperTable1 {
+    let (d, h) = (DeviceParams::TABLE1, HumanParams::TABLE1);
     PaperTable1 {
-        m_m: 0.062,
-        m_g: 0.450,
-        m_u: 0.050,
-        k_t: 37.70e3,
-        k_u_max: 100.0,
-        c_m: 4.713,
-        c_g: 38.915,
-        c_u: 2.683,
+        m_m: d.m_m,
+        m_g: d.m_g,
+        m_u: h.m_u,
+        k_t: d.k_t,
+        k_u_max: h.k_u_max,
+        c_m: d.c_m,
+        c_g: d.c_g,
+        c_u: h.c_u,
         s_g_hz: haptex_control::paper::S_G_HZ,
         s_r_hz: haptex_control::paper::S_R_HZ,
     }

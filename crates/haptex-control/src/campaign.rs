@@ -3,7 +3,7 @@
 //!
 //! The claims (Sec. 6): static error below 2 %; a transparent device resists with 0.2 N at
 //! 0.1 m/s at zero desired force (`K_v/(1 + K_v K_f)` per unit speed, derived in
-//! [`crate::design`]); exploration at 0 N within 1 g static and 10 g while moving;
+//! [`crate::design`](mod@crate::design)); exploration at 0 N within 1 g static and 10 g while moving;
 //! manipulation within 5 % of the applied force. `haptex fieldtest` prints them.
 
 use crate::fieldtest::{FieldTestError, Run, RunMetrics, RunSpec, run};

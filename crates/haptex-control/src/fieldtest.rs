@@ -6,7 +6,7 @@
 //! decelerate, rest, and back.
 //!
 //! **Predictions** (steady state, filters at their DC gains, derived in
-//! [`crate::design`]): at rest the static error is `1/(1 + K_v K_f F_V1(0) F_f(0))`; at a
+//! [`crate::design`](mod@crate::design)): at rest the static error is `1/(1 + K_v K_f F_V1(0) F_f(0))`; at a
 //! constant bone speed `v` the device follows the finger and
 //!
 //! ```text

@@ -1,9 +1,28 @@
-//! # haptex-control — dimensioning of the HAPTEX explicit force controller
+//! # haptex-control — dimensioning and running the HAPTEX explicit force controller
 //!
-//! Paper Sec. 5 as a procedure: the velocity-loop filter search ([`search`]), the velocity
-//! and force loops of Fig. 6 with their margins, bandwidths, static error and zero-force
-//! disturbance, the same loops as they run sampled at 1 kHz, and a robustness sweep over
-//! users ([`design`]); and the paper's own numbers to compare with ([`paper`]).
+//! The loop of the paper's Fig. 6: a velocity loop `F_m = K_v F_V1 (v_ref − F_V2 v_m)`
+//! inside a force loop `v_ref = K_f F_f (F_des − F_u)`, on the one-DOF plant of Fig. 7
+//! (`haptex_device::Plant`: Eq. 1 `X_m/F_m`, Eq. 2 `F_u/X_m`).
+//!
+//! - [`search`]: the `F_V1` search of Sec. 5.1: every family, order and shape scaled to
+//!   attenuate the transmission resonance `s_r` by `A` dB, ranked by `s_r − s_p`, where
+//!   `s_p` is the frequency at which the filter's lag reaches `φ_P`.
+//! - [`design`](mod@design): the procedure of Sec. 5: `K_v = M_tot s_p`; the velocity and force loops
+//!   with their margins, the bandwidth `s_V`, the limit `K_F = s_V/K_u,max`, the
+//!   margin-based `K_f` for every user, the static error `1/(1 + K_v K_f F_V1(0))`, the
+//!   zero-force disturbance `(K_v + C_m + C_g)/(1 + K_v K_f)`, the loops sampled at
+//!   `T = 1 ms`, and the robustness sweep over `K_u` (Fig. 12). `haptex design` prints it.
+//! - [`sampled`]: the one discretisation rule of the filters (Tustin, prewarped at the
+//!   cut-off below 0.9·Nyquist), shared by the analysed sampled loops and the runtime.
+//! - [`runtime`]: the controller as it runs, one allocation-free tick per period, with its
+//!   safety layer (clamp, ramp-in, sensor-fault latching, tick-gap detection).
+//! - [`fieldtest`]: one field-test run of Sec. 6 (Fig. 14) on a simulated device through
+//!   the HAL (`haptex_device::hal`), with its metrics against the steady-state predictions.
+//! - [`campaign`]: every user at every reference, the transparent-device check and the
+//!   paper's claims (`haptex fieldtest`).
+//! - [`params`]: the TOML parameter file (`--params`, `--write-params`).
+//! - [`paper`]: the paper's published values, for comparison.
+#![warn(missing_docs)]
 
 pub mod campaign;
 pub mod design;

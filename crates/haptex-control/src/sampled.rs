@@ -7,7 +7,7 @@
 //! where the paper's `F_V2` sits at `T = 1 ms`) and plain Tustin is used.
 //!
 //! A [`SampledFilter`] holds the continuous filter and that decision. The analysed sampled
-//! loops ([`crate::design`]) take its transfer function ([`SampledFilter::tf`]) and its
+//! loops ([`crate::design`](mod@crate::design)) take its transfer function ([`SampledFilter::tf`]) and its
 //! zeros and poles ([`SampledFilter::zpk`]); the runtime controller
 //! ([`crate::runtime::ForceController`]) runs its second-order sections
 //! ([`SampledFilter::sos`]), built from the same discrete zeros and poles. So the loop

@@ -34,6 +34,13 @@
 //!           / [ (s²/s_u² + s_ctot s/s_u² + 1) (s²/s_r² + (s_cm+s_cg) s/s_r² + 1) ]
 //! F_u/X_m ≈ K_u (s²/s_u'² + s_cu' s/s_u'² + 1) / (s²/s_g² + s_cg s/s_g² + 1)
 //! ```
+//!
+//! Modules: [`hal`], the hardware-abstraction layer a controller talks to (N arms × M
+//! joints: encoders, three-axis forces, motor commands, enable / disable / emergency stop,
+//! clocks); [`sim`], the simulated one-DOF device (exact integration of the model above,
+//! sensors and actuator as on the real device; it implements the HAL as one arm with one
+//! joint); [`users`], the virtual-user population.
+#![warn(missing_docs)]
 
 pub mod hal;
 pub mod sim;

@@ -6,6 +6,7 @@
 //!   ([`allocations_in`]), whatever the test harness's other threads do meanwhile.
 //! - [`paper_design`]: the paper's design (Table 1, the paper's F_V1 and K_f = 0.52), the
 //!   starting point of the controller, runtime and field-test tests.
+#![warn(missing_docs)]
 #![allow(unsafe_code)] // a GlobalAlloc needs it; the library crates deny unsafe code.
 
 use std::alloc::{GlobalAlloc, Layout, System};

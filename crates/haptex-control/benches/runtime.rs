@@ -1,28 +1,12 @@
 //! One controller tick, and one simulated second (1 kHz control, 10 kHz plant).
 use criterion::{Criterion, criterion_group, criterion_main};
-use haptex_control::design::{DesignKind, DesignOptions, design};
-use haptex_control::runtime::{ForceController, SafetyConfig};
-use haptex_device::sim::{Device, SensorReading, SimConfig, SimulatedDevice};
-use haptex_device::{DeviceParams, HumanParams};
+use haptex_device::sim::SensorReading;
+use haptex_testkit::{closed_loop_step, controller, paper_design, table1_device};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let d = design(
-        &DeviceParams::TABLE1,
-        &HumanParams::TABLE1,
-        &DesignOptions::default(),
-        DesignKind::Paper,
-    )
-    .expect("design");
-    let dev = SimulatedDevice::new(
-        DeviceParams::TABLE1,
-        HumanParams::TABLE1.stiffest(),
-        SimConfig::default(),
-        1,
-    )
-    .expect("device");
-    let mut ctl =
-        ForceController::from_design(&d, None, dev.scale(), SafetyConfig::default()).expect("ctl");
+    let d = paper_design();
+    let mut ctl = controller(&d, &table1_device(1));
     let mut k: i64 = 0;
     c.bench_function("controller_tick", |b| {
         b.iter(|| {
@@ -38,22 +22,11 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("simulated_second_with_controller", |b| {
         b.iter(|| {
-            let mut dev = SimulatedDevice::new(
-                DeviceParams::TABLE1,
-                HumanParams::TABLE1.stiffest(),
-                SimConfig::default(),
-                1,
-            )
-            .expect("device");
-            let mut ctl =
-                ForceController::from_design(&d, None, dev.scale(), SafetyConfig::default())
-                    .expect("ctl");
+            let mut dev = table1_device(1);
+            let mut ctl = controller(&d, &dev);
             for i in 0..1000 {
-                let r = dev.read().expect("read");
-                let u = ctl.tick(&r, 1.0);
-                dev.write(u).expect("write");
                 let v = if i > 300 { 0.1 } else { 0.0 };
-                dev.advance(|_| v);
+                closed_loop_step(&mut dev, &mut ctl, 1.0, v);
             }
             black_box(dev.state())
         })

@@ -3,6 +3,7 @@
 
 use haptex_control::{DesignKind, DesignOptions, design};
 use haptex_device::{DeviceParams, HumanParams};
+use haptex_testkit::paper_design;
 use serde_json::Value;
 
 fn fixture() -> Value {
@@ -18,36 +19,42 @@ fn f(v: &Value, path: &str) -> f64 {
         .unwrap_or_else(|| panic!("fixture key {path} missing"))
 }
 
-fn close(what: &str, got: f64, want: f64, tol: f64) {
-    assert!(
-        (got - want).abs() <= tol * want.abs().max(1e-12),
-        "{what}: got {got}, python-control {want} (rel tol {tol})"
-    );
-}
-
-fn paper_design() -> haptex_control::Design {
-    design(
-        &DeviceParams::TABLE1,
-        &HumanParams::TABLE1,
-        &DesignOptions::default(),
-        DesignKind::Paper,
-    )
-    .expect("design")
+/// Checks every row (the quantity, our value or `None` where we found none,
+/// python-control's value, the relative tolerance); fails once, naming every row out of
+/// tolerance.
+fn check_all<S: AsRef<str>>(rows: &[(S, Option<f64>, f64, f64)]) {
+    let failures: Vec<String> = rows
+        .iter()
+        .filter_map(|(what, got, want, tol)| {
+            let what = what.as_ref();
+            match *got {
+                Some(g) if (g - want).abs() <= tol * want.abs().max(1e-12) => None,
+                Some(g) => Some(format!(
+                    "{what}: got {g}, python-control {want} (rel tol {tol})"
+                )),
+                None => Some(format!("{what}: got none, python-control {want}")),
+            }
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
 fn plant_frequencies_match() {
     let d = paper_design();
     let pc = fixture();
-    close("s_u", d.plant.s_u_hz, f(&pc, "plant.s_u_hz"), 1e-12);
-    close("s_g", d.plant.s_g_hz, f(&pc, "plant.s_g_hz"), 1e-12);
-    close("s_r", d.plant.s_r_hz, f(&pc, "plant.s_r_hz"), 1e-12);
-    close(
-        "s_u'",
-        d.plant.s_u_prime_hz,
-        f(&pc, "plant.s_u_prime_hz"),
-        1e-12,
-    );
+    let p = &d.plant;
+    check_all(&[
+        ("s_u", Some(p.s_u_hz), f(&pc, "plant.s_u_hz"), 1e-12),
+        ("s_g", Some(p.s_g_hz), f(&pc, "plant.s_g_hz"), 1e-12),
+        ("s_r", Some(p.s_r_hz), f(&pc, "plant.s_r_hz"), 1e-12),
+        (
+            "s_u'",
+            Some(p.s_u_prime_hz),
+            f(&pc, "plant.s_u_prime_hz"),
+            1e-12,
+        ),
+    ]);
 }
 
 #[test]
@@ -55,38 +62,21 @@ fn velocity_loop_matches() {
     let d = paper_design();
     let pc = fixture();
     let v = &d.velocity_loop;
-    close("s_p", v.s_p_hz, f(&pc, "velocity_loop.s_p_hz"), 1e-9);
-    close("K_v", v.k_v, f(&pc, "velocity_loop.k_v"), 1e-9);
-    close(
-        "PM_v",
-        v.phase_margin_deg.expect("pm"),
-        f(&pc, "velocity_loop.pm_deg"),
-        1e-7,
-    );
-    close(
-        "GM_v",
-        v.gain_margin_db.expect("gm"),
-        f(&pc, "velocity_loop.gm_db"),
-        1e-7,
-    );
-    close(
-        "crossover_v",
-        v.crossover_hz.expect("wc"),
-        f(&pc, "velocity_loop.crossover_hz"),
-        1e-7,
-    );
-    close(
-        "s_V",
-        v.bandwidth_hz.expect("bw"),
-        f(&pc, "velocity_loop.bandwidth_free_hz"),
-        1e-6,
-    );
-    close(
-        "|F_V1(s_r)|",
-        -v.attenuation_at_s_r_db,
-        f(&pc, "velocity_loop.fv1_attenuation_at_s_r_db"),
-        1e-9,
-    );
+    let want = |k: &str| f(&pc, &format!("velocity_loop.{k}"));
+    check_all(&[
+        ("s_p", Some(v.s_p_hz), want("s_p_hz"), 1e-9),
+        ("K_v", Some(v.k_v), want("k_v"), 1e-9),
+        ("PM_v", v.phase_margin_deg, want("pm_deg"), 1e-7),
+        ("GM_v", v.gain_margin_db, want("gm_db"), 1e-7),
+        ("crossover_v", v.crossover_hz, want("crossover_hz"), 1e-7),
+        ("s_V", v.bandwidth_hz, want("bandwidth_free_hz"), 1e-6),
+        (
+            "|F_V1(s_r)|",
+            Some(-v.attenuation_at_s_r_db),
+            want("fv1_attenuation_at_s_r_db"),
+            1e-9,
+        ),
+    ]);
 }
 
 #[test]
@@ -94,36 +84,19 @@ fn force_loop_matches() {
     let d = paper_design();
     let pc = fixture();
     let fl = &d.force_loop;
-    close(
-        "PM_f",
-        fl.phase_margin_deg.expect("pm"),
-        f(&pc, "force_loop.pm_deg"),
-        1e-7,
-    );
-    close(
-        "GM_f",
-        fl.gain_margin_db.expect("gm"),
-        f(&pc, "force_loop.gm_db"),
-        1e-7,
-    );
-    close(
-        "crossover_f",
-        fl.crossover_hz.expect("wc"),
-        f(&pc, "force_loop.crossover_hz"),
-        1e-7,
-    );
-    close(
-        "BW_f",
-        fl.bandwidth_hz.expect("bw"),
-        f(&pc, "force_loop.bandwidth_hz"),
-        1e-6,
-    );
-    close(
-        "static error",
-        d.static_error_exact_pct,
-        f(&pc, "force_loop.static_error_pct"),
-        1e-9,
-    );
+    let want = |k: &str| f(&pc, &format!("force_loop.{k}"));
+    check_all(&[
+        ("PM_f", fl.phase_margin_deg, want("pm_deg"), 1e-7),
+        ("GM_f", fl.gain_margin_db, want("gm_db"), 1e-7),
+        ("crossover_f", fl.crossover_hz, want("crossover_hz"), 1e-7),
+        ("BW_f", fl.bandwidth_hz, want("bandwidth_hz"), 1e-6),
+        (
+            "static error",
+            Some(d.static_error_exact_pct),
+            want("static_error_pct"),
+            1e-9,
+        ),
+    ]);
 }
 
 #[test]
@@ -131,41 +104,49 @@ fn discrete_loops_match() {
     let d = paper_design();
     let pc = fixture();
     // F_V2 sits at Nyquist, so it is discretised by plain Tustin (the fixture's variant).
-    let var = "discrete.variant_f_v2d_tustin_no_prewarp";
-    let dv = &d.discrete.velocity_loop;
-    let df = &d.discrete.force_loop;
-    close(
-        "PM_vd",
-        dv.phase_margin_deg.expect("pm"),
-        f(&pc, &format!("{var}.velocity_loop.refined.pm_deg")),
-        1e-6,
-    );
-    close(
-        "GM_vd",
-        dv.gain_margin_db.expect("gm"),
-        f(&pc, &format!("{var}.velocity_loop.refined.gm_db")),
-        1e-6,
-    );
-    close(
-        "PM_fd",
-        df.phase_margin_deg.expect("pm"),
-        f(&pc, &format!("{var}.force_loop.refined.pm_deg")),
-        1e-6,
-    );
-    close(
-        "GM_fd",
-        df.gain_margin_db.expect("gm"),
-        f(&pc, &format!("{var}.force_loop.refined.gm_db")),
-        1e-6,
-    );
+    let want = |k: &str| {
+        f(
+            &pc,
+            &format!("discrete.variant_f_v2d_tustin_no_prewarp.{k}"),
+        )
+    };
+    let (dv, df) = (&d.discrete.velocity_loop, &d.discrete.force_loop);
+    check_all(&[
+        (
+            "PM_vd",
+            dv.phase_margin_deg,
+            want("velocity_loop.refined.pm_deg"),
+            1e-6,
+        ),
+        (
+            "GM_vd",
+            dv.gain_margin_db,
+            want("velocity_loop.refined.gm_db"),
+            1e-6,
+        ),
+        (
+            "PM_fd",
+            df.phase_margin_deg,
+            want("force_loop.refined.pm_deg"),
+            1e-6,
+        ),
+        (
+            "GM_fd",
+            df.gain_margin_db,
+            want("force_loop.refined.gm_db"),
+            1e-6,
+        ),
+    ]);
 }
 
 #[test]
 fn robustness_matches_at_fixture_users() {
     let pc = fixture();
     let dev = DeviceParams::TABLE1;
+    let mut rows = Vec::new();
     for p in pc["robustness"].as_array().expect("array") {
-        let k_u = p["k_u"].as_f64().expect("k_u");
+        let num = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("fixture key {k}"));
+        let k_u = num("k_u");
         // One-user sweep at exactly this K_u (the filters stay at the K_u,max design).
         let mut human = HumanParams::TABLE1;
         human.k_u_min = k_u.min(human.k_u_max);
@@ -180,31 +161,20 @@ fn robustness_matches_at_fixture_users() {
         } else {
             &d.robustness[1]
         };
-        close("k_u", r.k_u, k_u, 1e-12);
-        close(
-            "PM",
-            r.phase_margin_deg.expect("pm"),
-            p["pm_deg"].as_f64().expect("pm"),
-            1e-6,
-        );
-        close(
-            "GM",
-            r.gain_margin_db.expect("gm"),
-            p["gm_db"].as_f64().expect("gm"),
-            1e-6,
-        );
-        close(
-            "BW",
-            r.bandwidth_hz.expect("bw"),
-            p["bandwidth_hz"].as_f64().expect("bw"),
-            1e-5,
-        );
+        let at = |q: &str| format!("{q} at K_u = {k_u}");
+        rows.extend([
+            (at("k_u"), Some(r.k_u), k_u, 1e-12),
+            (at("PM"), r.phase_margin_deg, num("pm_deg"), 1e-6),
+            (at("GM"), r.gain_margin_db, num("gm_db"), 1e-6),
+            (at("BW"), r.bandwidth_hz, num("bandwidth_hz"), 1e-5),
+        ]);
     }
+    check_all(&rows);
 }
 
 #[test]
 fn discrete_building_blocks_match() {
-    use haptex_lti::{Method, c2d, hz_to_rad};
+    use haptex_lti::{Method, c2d};
     let pc = fixture();
     let plant = haptex_device::Plant::new(DeviceParams::TABLE1, HumanParams::TABLE1.stiffest())
         .expect("plant");
@@ -244,5 +214,4 @@ fn discrete_building_blocks_match() {
     .expect("c2d");
     cmp("f_fd num", ffd.num().coeffs(), "f_fd_num");
     cmp("f_fd den", ffd.den().coeffs(), "f_fd_den");
-    let _ = hz_to_rad(1.0);
 }

@@ -1,22 +1,13 @@
 //! The time-domain loop against the model's predictions, the frequency-domain margins, the
 //! safety layer, and determinism.
 
-use haptex_control::design::{Design, DesignKind, DesignOptions, design};
-use haptex_control::fieldtest::{Phase, Profile, RunSpec, run};
+use haptex_control::design::Design;
+use haptex_control::fieldtest::{Phase, Profile, Run, RunSpec, run};
 use haptex_control::runtime::{EventKind, SafetyConfig};
 use haptex_device::sim::{InjectedFault, SimConfig};
 use haptex_device::users::population;
 use haptex_device::{DeviceParams, HumanParams};
-
-fn paper() -> Design {
-    design(
-        &DeviceParams::TABLE1,
-        &HumanParams::TABLE1,
-        &DesignOptions::default(),
-        DesignKind::Paper,
-    )
-    .expect("design")
-}
+use haptex_testkit::paper_design;
 
 fn spec(d: &Design) -> RunSpec<'_> {
     RunSpec {
@@ -35,10 +26,33 @@ fn spec(d: &Design) -> RunSpec<'_> {
     }
 }
 
+/// A run of `s` with the stiffest user of Table 1 holding `f_des_n`.
+fn run_stiffest(s: &RunSpec<'_>, f_des_n: f64) -> Run {
+    run(s, HumanParams::TABLE1.stiffest(), f_des_n).expect("run")
+}
+
+/// Whether every motor command after `t_s` is zero.
+fn zero_command_after(r: &Run, t_s: f64) -> bool {
+    r.samples
+        .iter()
+        .filter(|x| x.t_s > t_s)
+        .all(|x| x.f_m_cmd_n == 0.0)
+}
+
+/// The paper design's run with the stiffest user at 1 N and `fault` injected.
+fn faulty_run(fault: InjectedFault) -> Run {
+    let d = paper_design();
+    let s = RunSpec {
+        fault: Some(fault),
+        ..spec(&d)
+    };
+    run_stiffest(&s, 1.0)
+}
+
 #[test]
 fn static_error_equals_the_prediction() {
-    let d = paper();
-    let r = run(&spec(&d), HumanParams::TABLE1.stiffest(), 1.0).expect("run");
+    let d = paper_design();
+    let r = run_stiffest(&spec(&d), 1.0);
     let m = &r.metrics;
     let got = m.static_error_pct.expect("static error");
     // Exact steady state 1/(1 + K_v K_f): ADC quantisation (0.6 mN) and noise allow ~0.01 %.
@@ -55,9 +69,9 @@ fn static_error_equals_the_prediction() {
 
 #[test]
 fn resistive_force_equals_the_steady_state() {
-    let d = paper();
+    let d = paper_design();
     let s = spec(&d);
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 0.0).expect("run");
+    let r = run_stiffest(&s, 0.0);
     let m = &r.metrics;
     let kvkf = d.velocity_loop.k_v * d.force_loop.k_f;
     let with_visc = (d.velocity_loop.k_v + 4.713 + 38.915) / (1.0 + kvkf);
@@ -70,15 +84,13 @@ fn resistive_force_equals_the_steady_state() {
     let mut dev = DeviceParams::TABLE1;
     dev.c_m = 0.0;
     dev.c_g = 0.0;
-    let t = run(
+    let t = run_stiffest(
         &RunSpec {
             device: dev,
             ..s.clone()
         },
-        HumanParams::TABLE1.stiffest(),
         0.0,
-    )
-    .expect("run");
+    );
     let transparent = d.velocity_loop.k_v / (1.0 + kvkf);
     assert!(
         (t.metrics.resistive_n_per_mps - transparent).abs() < 0.01 * transparent,
@@ -99,15 +111,12 @@ fn stable_at(d: &Design, k_f: f64) -> bool {
         },
         ..spec(d)
     };
-    run(&s, HumanParams::TABLE1.stiffest(), 1.0)
-        .expect("run")
-        .metrics
-        .stable
+    run_stiffest(&s, 1.0).metrics.stable
 }
 
 #[test]
 fn time_domain_instability_matches_the_discrete_gain_margin() {
-    let d = paper();
+    let d = paper_design();
     let k_crit = d.discrete.k_f_critical.expect("a critical K_f");
     // Bisection for the K_f where the simulated loop stops being stable.
     let (mut lo, mut hi) = (0.5 * k_crit, 2.0 * k_crit);
@@ -141,7 +150,7 @@ fn time_domain_instability_matches_the_discrete_gain_margin() {
     }
 }
 
-fn max_true_force(r: &haptex_control::fieldtest::Run, from_s: f64) -> f64 {
+fn max_true_force(r: &Run, from_s: f64) -> f64 {
     r.samples
         .iter()
         .filter(|s| s.t_s >= from_s)
@@ -158,75 +167,45 @@ fn passive_bound(f_cmd: f64) -> f64 {
     f_cmd + (d.c_m + d.c_g) * p.velocity_mps + m_tot * p.velocity_mps / p.ramp_s + 0.2
 }
 
-fn has(r: &haptex_control::fieldtest::Run, k: EventKind) -> Option<f64> {
+fn has(r: &Run, k: EventKind) -> Option<f64> {
     r.metrics.events.iter().find(|e| e.kind == k).map(|e| e.t_s)
 }
 
 #[test]
 fn nan_force_latches_a_fault_with_zero_output() {
-    let d = paper();
-    let s = RunSpec {
-        fault: Some(InjectedFault::NanForce { from_s: 2.5 }),
-        ..spec(&d)
-    };
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 1.0).expect("run");
+    let r = faulty_run(InjectedFault::NanForce { from_s: 2.5 });
     let t = has(&r, EventKind::FaultNanForce).expect("fault logged");
     assert!((t - 2.5).abs() < 2e-3, "logged at {t}");
-    assert!(
-        r.samples
-            .iter()
-            .filter(|x| x.t_s > 2.5)
-            .all(|x| x.f_m_cmd_n == 0.0)
-    );
+    assert!(zero_command_after(&r, 2.5));
     assert!(!r.metrics.stable);
 }
 
 #[test]
 fn frozen_sensor_while_moving_latches_a_fault() {
-    let d = paper();
     // Freeze during the first stroke (it starts at 2 s).
-    let s = RunSpec {
-        fault: Some(InjectedFault::FrozenAdc { from_s: 2.2 }),
-        ..spec(&d)
-    };
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 1.0).expect("run");
+    let r = faulty_run(InjectedFault::FrozenAdc { from_s: 2.2 });
     let t = has(&r, EventKind::FaultFrozenSensor).expect("fault logged");
     assert!(t > 2.2 && t < 2.2 + 0.2, "logged at {t}");
-    assert!(
-        r.samples
-            .iter()
-            .filter(|x| x.t_s > t + 1e-9)
-            .all(|x| x.f_m_cmd_n == 0.0)
-    );
+    assert!(zero_command_after(&r, t + 1e-9));
     let f = max_true_force(&r, t);
     assert!(f < passive_bound(0.0), "no runaway after the fault: {f} N");
 }
 
 #[test]
 fn sensor_at_rail_latches_a_fault() {
-    let d = paper();
-    let s = RunSpec {
-        fault: Some(InjectedFault::AdcAtRail { from_s: 1.0 }),
-        ..spec(&d)
-    };
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 1.0).expect("run");
+    let r = faulty_run(InjectedFault::AdcAtRail { from_s: 1.0 });
     assert!(has(&r, EventKind::FaultOutOfRange).is_some());
-    assert!(
-        r.samples
-            .iter()
-            .filter(|x| x.t_s > 1.001)
-            .all(|x| x.f_m_cmd_n == 0.0)
-    );
+    assert!(zero_command_after(&r, 1.001));
 }
 
 #[test]
 fn missing_ticks_trip_the_watchdog_and_the_loop_ramps_back() {
-    let d = paper();
+    let d = paper_design();
     let s = RunSpec {
         tick_gap: Some((3.0, 3.1)),
         ..spec(&d)
     };
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 1.0).expect("run");
+    let r = run_stiffest(&s, 1.0);
     let t = has(&r, EventKind::TickGap).expect("tick gap logged");
     assert!((t - 3.1).abs() < 2e-3);
     assert_eq!(
@@ -252,7 +231,7 @@ fn missing_ticks_trip_the_watchdog_and_the_loop_ramps_back() {
 
 #[test]
 fn saturating_command_is_clamped() {
-    let d = paper();
+    let d = paper_design();
     let s = RunSpec {
         safety: SafetyConfig {
             force_limit_n: 0.5,
@@ -260,7 +239,7 @@ fn saturating_command_is_clamped() {
         },
         ..spec(&d)
     };
-    let r = run(&s, HumanParams::TABLE1.stiffest(), 5.0).expect("run");
+    let r = run_stiffest(&s, 5.0);
     assert!(has(&r, EventKind::Clamped).is_some());
     assert!(
         r.samples
@@ -273,7 +252,7 @@ fn saturating_command_is_clamped() {
 
 #[test]
 fn same_seed_gives_bit_identical_runs() {
-    let d = paper();
+    let d = paper_design();
     let s = spec(&d);
     let u = population(&HumanParams::TABLE1, 5, 9)[3];
     let a = run(&s, u, 1.0).expect("run");

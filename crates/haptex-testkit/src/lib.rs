@@ -6,6 +6,9 @@
 //!   ([`allocations_in`]), whatever the test harness's other threads do meanwhile.
 //! - [`paper_design`]: the paper's design (Table 1, the paper's F_V1 and K_f = 0.52), the
 //!   starting point of the controller, runtime and field-test tests.
+//! - [`table1_device`], [`controller`] and [`closed_loop_step`]: the simulated device of
+//!   Table 1 pressed by the stiffest user, the design's controller on it, and one tick of
+//!   the closed loop (what the runtime tests and benchmarks drive).
 #![warn(missing_docs)]
 #![allow(unsafe_code)] // a GlobalAlloc needs it; the library crates deny unsafe code.
 
@@ -81,4 +84,58 @@ pub fn paper_design() -> haptex_control::design::Design {
         DesignKind::Paper,
     )
     .expect("the paper's design is feasible")
+}
+
+/// The simulated device of Table 1 pressed by the stiffest user of Table 1, with the
+/// default sensors and its noise seeded by `seed`.
+///
+/// # Panics
+/// If the simulator rejects Table 1, which the device crate's own tests rule out.
+pub fn table1_device(seed: u64) -> haptex_device::sim::SimulatedDevice {
+    use haptex_device::sim::{SimConfig, SimulatedDevice};
+    use haptex_device::{DeviceParams, HumanParams};
+    #[allow(clippy::expect_used)]
+    SimulatedDevice::new(
+        DeviceParams::TABLE1,
+        HumanParams::TABLE1.stiffest(),
+        SimConfig::default(),
+        seed,
+    )
+    .expect("Table 1 is a valid device")
+}
+
+/// The controller of design `d` (its own K_f, the default safety layer) for the sensors of
+/// `dev`.
+///
+/// # Panics
+/// If the controller cannot be built from the design.
+pub fn controller(
+    d: &haptex_control::design::Design,
+    dev: &haptex_device::sim::SimulatedDevice,
+) -> haptex_control::runtime::ForceController {
+    use haptex_control::runtime::{ForceController, SafetyConfig};
+    use haptex_device::sim::Device;
+    #[allow(clippy::expect_used)]
+    ForceController::from_design(d, None, dev.scale(), SafetyConfig::default())
+        .expect("the design gives a controller")
+}
+
+/// One tick of the closed loop: read the sensors, run the controller towards `f_des_n`,
+/// command the motor, and advance the device while the finger's bone moves at `v_mps`.
+/// Allocates nothing itself.
+///
+/// # Panics
+/// If the device refuses the read or the write (a disabled or stopped device).
+#[allow(clippy::expect_used)]
+pub fn closed_loop_step(
+    dev: &mut haptex_device::sim::SimulatedDevice,
+    ctl: &mut haptex_control::runtime::ForceController,
+    f_des_n: f64,
+    v_mps: f64,
+) {
+    use haptex_device::sim::Device;
+    let r = dev.read().expect("read");
+    let u = ctl.tick(&r, f_des_n);
+    dev.write(u).expect("write");
+    dev.advance(|_| v_mps);
 }

@@ -4,7 +4,7 @@
 use haptex_device::sim::{Palm, SimConfig};
 use haptex_device::users::population;
 use haptex_device::{DeviceParams, Finger, HumanParams, Plant};
-use haptex_sysid::log::{Experiment, parse_csv, read_csv, write_csv};
+use haptex_sysid::log::{Experiment, Log, parse_csv, read_csv, write_csv};
 use haptex_sysid::pipeline::{estimates, identify_logs, simulate_sets};
 use num_complex::Complex64;
 
@@ -16,54 +16,60 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The paper's experiment on the simulated Table 1 device with default sensors, one log
+/// per user.
+fn simulate(users: &[Finger], seed: u64, palm: Option<Palm>) -> Vec<Log> {
+    let exp = Experiment::paper(1e-3);
+    simulate_sets(
+        DeviceParams::TABLE1,
+        users,
+        SimConfig::default(),
+        &exp,
+        seed,
+        palm,
+    )
+    .expect("sim")
+}
+
+/// Checks every row (the parameter, its estimate, the truth, the relative tolerance);
+/// fails once, naming every row out of tolerance.
+fn check_recovered<S: AsRef<str>>(rows: &[(S, f64, f64, f64)]) {
+    let failures: Vec<String> = rows
+        .iter()
+        .filter_map(|(what, got, truth, tol)| {
+            let what = what.as_ref();
+            let ok = rel(*got, *truth) < *tol;
+            (!ok).then(|| format!("{what}: {got} vs {truth} (rel tol {tol})"))
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 #[test]
 fn recovers_device_and_five_users_with_sensor_noise() {
     let dev = DeviceParams::TABLE1;
     let us = users();
-    let exp = Experiment::paper(1e-3);
-    let logs = simulate_sets(dev, &us, SimConfig::default(), &exp, 3, None).expect("sim");
+    let logs = simulate(&us, 3, None);
     let (id, _) = identify_logs(&logs, &dev, (2.0, 150.0)).expect("fit");
     let d = &id.device;
-    assert!(
-        rel(d.k_t.estimate, dev.k_t) < 0.05,
-        "K_t {}",
-        d.k_t.estimate
-    );
-    assert!(
-        rel(d.c_m.estimate, dev.c_m) < 0.05,
-        "C_m {}",
-        d.c_m.estimate
-    );
-    assert!(
-        rel(d.c_g.estimate, dev.c_g) < 0.05,
-        "C_g {}",
-        d.c_g.estimate
-    );
-    for (e, u) in id.users.iter().zip(&us) {
-        assert!(
-            rel(e.k_u.estimate, u.k_u) < 0.05,
-            "K_u {} vs {}",
-            e.k_u.estimate,
-            u.k_u
-        );
-        assert!(
-            rel(e.c_u.estimate, u.c_u) < 0.10,
-            "C_u {} vs {}",
-            e.c_u.estimate,
-            u.c_u
-        );
-        assert!(
-            rel(e.m_u.estimate, u.m_u) < 0.10,
-            "M_u {} vs {}",
-            e.m_u.estimate,
-            u.m_u
-        );
-        assert!(e.k_u.std_error > 0.0 && e.k_u.std_error.is_finite());
-    }
     let p = Plant::new(dev, us[0]).expect("plant");
     let tau = 2.0 * std::f64::consts::PI;
-    assert!(rel(id.s_g_hz.estimate, p.s_g() / tau) < 0.02);
-    assert!(rel(id.s_r_hz.estimate, p.s_r() / tau) < 0.02);
+    let mut rows = vec![
+        ("K_t".to_string(), d.k_t.estimate, dev.k_t, 0.05),
+        ("C_m".into(), d.c_m.estimate, dev.c_m, 0.05),
+        ("C_g".into(), d.c_g.estimate, dev.c_g, 0.05),
+        ("s_g".into(), id.s_g_hz.estimate, p.s_g() / tau, 0.02),
+        ("s_r".into(), id.s_r_hz.estimate, p.s_r() / tau, 0.02),
+    ];
+    for (i, (e, u)) in id.users.iter().zip(&us).enumerate() {
+        rows.extend([
+            (format!("user {i} K_u"), e.k_u.estimate, u.k_u, 0.05),
+            (format!("user {i} C_u"), e.c_u.estimate, u.c_u, 0.10),
+            (format!("user {i} M_u"), e.m_u.estimate, u.m_u, 0.10),
+        ]);
+        assert!(e.k_u.std_error > 0.0 && e.k_u.std_error.is_finite());
+    }
+    check_recovered(&rows);
 }
 
 #[test]
@@ -107,9 +113,7 @@ fn noise_free_smoothed_etfe_matches_the_exact_equations() {
 #[test]
 fn csv_round_trip_gives_the_same_identification() {
     let dev = DeviceParams::TABLE1;
-    let us = &users()[..2];
-    let exp = Experiment::paper(1e-3);
-    let logs = simulate_sets(dev, us, SimConfig::default(), &exp, 5, None).expect("sim");
+    let logs = simulate(&users()[..2], 5, None);
     let (a, _) = identify_logs(&logs, &dev, (2.0, 150.0)).expect("fit");
     let dir = std::env::temp_dir().join(format!("haptex-sysid-rt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
@@ -174,48 +178,36 @@ fn bad_logs_fail_with_a_named_reason() {
     let h = "t_s,f_m_n,x_m_m,f_u_n";
     let rows = good_rows(5000);
     assert!(parse_csv(&csv(h, &rows), "ok.csv", band).is_ok());
-    // Missing column.
-    let e = parse_csv(&csv("t_s,f_m_n,x_m_m", &rows), "a.csv", band).expect_err("missing");
-    assert!(
-        e.to_string().contains("f_u_n") && e.to_string().contains("a.csv"),
-        "{e}"
-    );
-    // NaN on data row 11 (line 12 of the file).
-    let mut r = rows.clone();
-    r[10] = "0.01,NaN,0.0,0.0".into();
-    let e = parse_csv(&csv(h, &r), "b.csv", band).expect_err("nan");
-    assert!(
-        e.to_string().contains("line 12") && e.to_string().contains("f_m_n"),
-        "{e}"
-    );
-    // Garbage text.
-    let mut r = rows.clone();
-    r[20] = "0.02,abc,0.0,0.0".into();
-    let e = parse_csv(&csv(h, &r), "c.csv", band).expect_err("text");
-    assert!(
-        e.to_string().contains("line 22") && e.to_string().contains("\"abc\""),
-        "{e}"
-    );
+    // Each bad log fails with a message naming all of `needles`.
+    let fails_naming = |header: &str, rows: &[String], file: &str, needles: &[&str]| {
+        let e = parse_csv(&csv(header, rows), file, band).expect_err(file);
+        let e = e.to_string();
+        assert!(needles.iter().all(|n| e.contains(n)), "{e}");
+    };
+    let with_row = |i: usize, row: &str| {
+        let mut r = rows.clone();
+        r[i] = row.into();
+        r
+    };
+    fails_naming("t_s,f_m_n,x_m_m", &rows, "a.csv", &["f_u_n", "a.csv"]); // missing column
+    // NaN on data row 11 (line 12 of the file), garbage text on row 21.
+    let nan = with_row(10, "0.01,NaN,0.0,0.0");
+    fails_naming(h, &nan, "b.csv", &["line 12", "f_m_n"]);
+    let text = with_row(20, "0.02,abc,0.0,0.0");
+    fails_naming(h, &text, "c.csv", &["line 22", "\"abc\""]);
     // Non-uniform sampling at data row 101.
     let mut r = rows.clone();
     for (k, row) in r.iter_mut().enumerate().skip(100) {
         let rest: Vec<&str> = row.splitn(2, ',').collect();
         *row = format!("{},{}", k as f64 * 1e-3 + 5e-4, rest[1]);
     }
-    let e = parse_csv(&csv(h, &r), "d.csv", band).expect_err("jitter");
-    assert!(
-        e.to_string().contains("line 102") && e.to_string().contains("uniform"),
-        "{e}"
-    );
-    // Too few samples.
-    let e = parse_csv(&csv(h, &rows[..1000]), "e.csv", band).expect_err("short");
-    assert!(e.to_string().contains("1000 samples"), "{e}");
+    fails_naming(h, &r, "d.csv", &["line 102", "uniform"]);
+    fails_naming(h, &rows[..1000], "e.csv", &["1000 samples"]); // too few samples
     // No excitation: constant force.
     let flat: Vec<String> = (0..5000)
         .map(|k| format!("{},4,0.04,4", k as f64 * 1e-3))
         .collect();
-    let e = parse_csv(&csv(h, &flat), "f.csv", band).expect_err("flat");
-    assert!(e.to_string().contains("constant"), "{e}");
+    fails_naming(h, &flat, "f.csv", &["constant"]);
     // No excitation in the band: a slow sine.
     let slow: Vec<String> = (0..8192)
         .map(|k| {
@@ -224,31 +216,19 @@ fn bad_logs_fail_with_a_named_reason() {
             format!("{t},{u},{},{}", 1e-3 * u, 0.5 * u)
         })
         .collect();
-    let e = parse_csv(&csv(h, &slow), "g.csv", band).expect_err("slow");
-    assert!(e.to_string().contains("below its peak"), "{e}");
+    fails_naming(h, &slow, "g.csv", &["below its peak"]);
 }
 
 #[test]
 fn palm_mode_with_a_restricted_band_still_finds_the_device() {
     let dev = DeviceParams::TABLE1;
     let us = &users()[..3];
-    let exp = Experiment::paper(1e-3);
-    let logs = simulate_sets(
-        dev,
-        us,
-        SimConfig::default(),
-        &exp,
-        2,
-        Some(Palm::default()),
-    )
-    .expect("sim");
+    let logs = simulate(us, 2, Some(Palm::default()));
     let (id, _) = identify_logs(&logs, &dev, (12.0, 150.0)).expect("fit");
-    assert!(
-        rel(id.device.k_t.estimate, dev.k_t) < 0.05,
-        "K_t {}",
-        id.device.k_t.estimate
-    );
     let tau = 2.0 * std::f64::consts::PI;
     let p = Plant::new(dev, us[0]).expect("plant");
-    assert!(rel(id.s_g_hz.estimate, p.s_g() / tau) < 0.02);
+    check_recovered(&[
+        ("K_t", id.device.k_t.estimate, dev.k_t, 0.05),
+        ("s_g", id.s_g_hz.estimate, p.s_g() / tau, 0.02),
+    ]);
 }

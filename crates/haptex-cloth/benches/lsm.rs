@@ -1,6 +1,6 @@
 //! One 40 ms LSM step per grid size (a settling cloth, the default solver iterations).
 use criterion::{Criterion, criterion_group, criterion_main};
-use haptex_cloth::lsm::{Clamp, Cloth};
+use haptex_cloth::lsm::{Clamp, Cloth, LsmParams};
 use haptex_fabric::{Library, Material};
 use std::hint::black_box;
 
@@ -10,7 +10,8 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("lsm_step");
     g.sample_size(10);
     for n in [32usize, 64, 128] {
-        let mut cloth = Cloth::new(&m, n, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        let mut cloth =
+            Cloth::new(&m, n, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
         for _ in 0..5 {
             cloth.step();
         }

@@ -27,7 +27,7 @@
 //!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
 //!   on how the strip was pushed over the edge.
 
-use crate::lsm::{Clamp, Cloth, LsmError};
+use crate::lsm::{Clamp, Cloth, HeldNode, LsmError, LsmParams, NodeId};
 use haptex_fabric::kes::{Curve, Recovered};
 use haptex_fabric::material::Material;
 use haptex_fabric::units::*;
@@ -77,6 +77,14 @@ pub type TensileResult = ([f64; 4], Vec<(f64, f64)>);
 /// Parameters read from a hysteresis loop and the loop's curve.
 pub type LoopResult<const K: usize> = ([f64; K], Vec<(f64, f64)>);
 
+/// The settings of the tests on a sample: 40 ms steps, without gravity.
+fn in_plane() -> LsmParams {
+    LsmParams {
+        gravity: 0.0,
+        ..LsmParams::default()
+    }
+}
+
 /// Tension steps of the tensile test.
 const STEPS: usize = 25;
 
@@ -88,11 +96,10 @@ pub fn tensile(m: &Material, dir: Direction, n: usize) -> Result<TensileResult, 
         std::mem::swap(&mut mat.tensile_warp, &mut mat.tensile_weft);
     }
     let side = 0.05;
-    let mut c = Cloth::new(&mat, n, side, Clamp::OneEdge, 0.04)?;
-    c.set_gravity(0.0)?;
+    let mut c = Cloth::new(&mat, n, side, Clamp::OneEdge, in_plane())?;
     let dx = side / (n - 1) as f64;
     let tm = gf_per_cm_to_n_per_m(500.0);
-    let edge: Vec<usize> = (0..n).filter_map(|j| c.node(n - 1, j)).collect();
+    let edge: Vec<NodeId> = (0..n).filter_map(|j| c.node(n - 1, j)).collect();
     let load = |c: &mut Cloth, t: f64| -> Result<f64, LsmError> {
         for (j, &node) in edge.iter().enumerate() {
             let trib = if j == 0 || j == n - 1 { dx / 2.0 } else { dx };
@@ -101,7 +108,11 @@ pub fn tensile(m: &Material, dir: Direction, n: usize) -> Result<TensileResult, 
         c.solve_static(1e-9, 200_000)?;
         // Quasi-static: each load's state enters the loading history.
         c.commit_history();
-        Ok(edge.iter().map(|&k| c.x[k][0] - side).sum::<f64>() / (n as f64 * side))
+        Ok(edge
+            .iter()
+            .map(|&k| c.positions()[k.index()][0] - side)
+            .sum::<f64>()
+            / (n as f64 * side))
     };
     let mut up = vec![(0.0, 0.0)];
     for k in 1..=STEPS {
@@ -157,8 +168,7 @@ fn boundary_cycle(
     steps: usize,
     dynamic: bool,
 ) -> Result<(haptex_fabric::kes::Branch, haptex_fabric::kes::Branch), MeshKesError> {
-    let mut c = Cloth::new(m, n, side, Clamp::FourEdges, 0.04)?;
-    c.set_gravity(0.0)?;
+    let mut c = Cloth::new(m, n, side, Clamp::FourEdges, in_plane())?;
     // The ends across `axis` hold two node lines each, as clamps: one line is a pin for
     // the hinges, and a pinned strip relaxes into an elastica instead of the imposed
     // cylinder.
@@ -169,21 +179,30 @@ fn boundary_cycle(
             c.node(b, a)
         }
     };
-    let second: Vec<(usize, [f64; 3])> = (0..n)
+    let second: Vec<HeldNode> = (0..n)
         .flat_map(|j| [line(1, j), line(n - 2, j)])
         .flatten()
-        .map(|k| (k, c.x[k]))
+        .map(|node| HeldNode {
+            node,
+            position: c.positions()[node.index()],
+        })
         .collect();
     c.set_constraints(&second)?;
-    let rest = c.x.clone();
-    let held: Vec<usize> = c.held_forces().iter().map(|&(k, _)| k).collect();
+    let rest = c.positions().to_vec();
+    let held: Vec<NodeId> = c.held_forces().iter().map(|f| f.node).collect();
     let dp = 1e-6 * a;
     let mut err: Option<MeshKesError> = None;
     let mut force = |p: f64| -> f64 {
         if err.is_some() {
             return f64::NAN;
         }
-        let moved: Vec<(usize, [f64; 3])> = held.iter().map(|&k| (k, map(rest[k], p))).collect();
+        let moved: Vec<HeldNode> = held
+            .iter()
+            .map(|&node| HeldNode {
+                node,
+                position: map(rest[node.index()], p),
+            })
+            .collect();
         let run = |c: &mut Cloth| -> Result<f64, LsmError> {
             c.move_held(&moved)?;
             if dynamic {
@@ -195,7 +214,8 @@ fn boundary_cycle(
             // The machine's force on the sample is minus the sample's on the held nodes.
             Ok(c.held_forces()
                 .iter()
-                .map(|&(k, f)| {
+                .map(|nf| {
+                    let (k, f) = (nf.node.index(), nf.force);
                     let (xp, xm) = (map(rest[k], p + dp), map(rest[k], p - dp));
                     -(0..3)
                         .map(|d| f[d] * (xp[d] - xm[d]) / (2.0 * dp))
@@ -286,17 +306,23 @@ pub fn bending(m: &Material, dir: Direction, n: usize) -> Result<LoopResult<2>, 
 pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, MeshKesError> {
     let dx = l / (n - 2) as f64;
     let side = l + dx;
-    let mut c = Cloth::new(m, n, side, Clamp::OneEdge, 0.04)?;
     // Peirce's relation is elastic (see the module notes).
-    c.set_hysteresis(false);
-    let second: Vec<(usize, [f64; 3])> = (0..n)
+    let elastic = LsmParams {
+        hysteresis: false,
+        ..LsmParams::default()
+    };
+    let mut c = Cloth::new(m, n, side, Clamp::OneEdge, elastic)?;
+    let second: Vec<HeldNode> = (0..n)
         .filter_map(|j| c.node(1, j))
-        .map(|k| (k, c.x[k]))
+        .map(|node| HeldNode {
+            node,
+            position: c.positions()[node.index()],
+        })
         .collect();
     c.set_constraints(&second)?;
     c.solve_static(1e-7 * l, 200_000)?;
     let tip = c.node(n - 1, n / 2).ok_or(MeshKesError::NoTip)?;
-    let p = c.x[tip];
+    let p = c.positions()[tip.index()];
     Ok((-p[2]).atan2(p[0] - dx))
 }
 

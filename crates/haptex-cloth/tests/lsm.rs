@@ -1,7 +1,7 @@
 //! The large-scale model: it settles, the settled shape is the static equilibrium, the
 //! sag converges under refinement, and nothing blows up.
 
-use haptex_cloth::lsm::{Clamp, Cloth};
+use haptex_cloth::lsm::{Clamp, Cloth, HeldNode, LsmParams, NodeId};
 use haptex_fabric::{Library, Material};
 
 fn material(name: &str) -> Material {
@@ -16,8 +16,9 @@ fn settle(c: &mut Cloth, seconds: f64) {
 }
 
 fn worst_distance(a: &Cloth, b: &Cloth) -> f64 {
-    a.x.iter()
-        .zip(&b.x)
+    a.positions()
+        .iter()
+        .zip(b.positions())
         .map(|(p, q)| {
             ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
         })
@@ -28,10 +29,10 @@ fn worst_distance(a: &Cloth, b: &Cloth) -> f64 {
 fn settled_shape_equals_the_static_equilibrium() {
     let m = material("royal-target");
     // Without hysteresis: against the static equilibrium of a fresh cloth.
-    let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
     c.set_hysteresis(false);
     settle(&mut c, 20.0);
-    let mut s = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    let mut s = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
     s.set_hysteresis(false);
     let it = s.solve_static(1e-10, 200_000).expect("static solve");
     let sag = s.max_sag();
@@ -43,7 +44,7 @@ fn settled_shape_equals_the_static_equilibrium() {
     );
     // With the tensile unloading loss: against the static equilibrium, solved from the
     // flat cloth, of the same model with the loading history the run left behind.
-    let mut h = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    let mut h = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
     settle(&mut h, 20.0);
     let strain = h.max_strain_reached();
     assert!(strain[0] > 0.0, "the run loaded the cloth ({strain:?})");
@@ -65,7 +66,7 @@ fn sag_converges_under_mesh_refinement() {
     // to stay fast, with the same solver.
     let m = material("kumari2016-denim-a");
     let sag = |n: usize| {
-        let mut c = Cloth::new(&m, n, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+        let mut c = Cloth::new(&m, n, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
         c.solve_static(1e-11, 200_000).expect("static");
         c.max_sag()
     };
@@ -80,8 +81,8 @@ fn ten_minutes_at_40_ms_stay_bounded_for_every_fabric() {
     let lib = Library::embedded().expect("lib");
     for f in lib.fabrics.values() {
         let m = Material::from_fabric(f);
-        let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
-        c.iterations = 4;
+        let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
+        c.set_iterations(4).expect("iterations");
         let e0 = c.energy();
         let mut e_max = e0;
         for _ in 0..15_000 {
@@ -113,39 +114,43 @@ fn ten_minutes_at_40_ms_stay_bounded_for_every_fabric() {
 #[test]
 fn bad_scene_arguments_are_errors() {
     let m = material("royal-target");
-    assert!(Cloth::new(&m, 2, 0.2, Clamp::TwoEdges, 0.04).is_err());
-    assert!(Cloth::new(&m, 16, -1.0, Clamp::TwoEdges, 0.04).is_err());
-    assert!(Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, f64::NAN).is_err());
+    assert!(Cloth::new(&m, 2, 0.2, Clamp::TwoEdges, LsmParams::default()).is_err());
+    assert!(Cloth::new(&m, 16, -1.0, Clamp::TwoEdges, LsmParams::default()).is_err());
+    assert!(Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, LsmParams::with_step(f64::NAN)).is_err());
 }
 
 #[test]
 fn interface_for_the_small_scale_model() {
     let m = material("royal-target");
-    let mut c = Cloth::new(&m, 12, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
+    let mut c = Cloth::new(&m, 12, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
     c.solve_static(1e-11, 100_000).expect("static");
     let mid = c.node(6, 6).expect("node");
-    let z0 = c.x[mid][2];
+    let z0 = c.positions()[mid.index()][2];
     // A downward push on the middle node lowers it; the region state reports it.
     c.set_force(mid, [0.0, 0.0, -0.05]).expect("force");
     c.solve_static(1e-11, 100_000).expect("static");
-    let z1 = c.region_state(&[mid])[0].0[2];
+    let z1 = c.region_state(&[mid])[0].position[2];
     assert!(z1 < z0, "{z1} below {z0}");
     c.clear_forces();
     // The region's vertical stiffness is positive and the matrix nearly symmetric.
-    let region: Vec<usize> = [(5, 5), (6, 5), (5, 6), (6, 6)]
+    let region: Vec<NodeId> = [(5, 5), (6, 5), (5, 6), (6, 6)]
         .iter()
         .map(|&(i, j)| c.node(i, j).expect("n"))
         .collect();
     let k = c.region_stiffness(&region, 1e-3).expect("stiffness");
     assert!(k[2][2] > 0.0, "k_zz = {}", k[2][2]);
     // Pinning a node holds it where it was put.
-    c.set_constraints(&[(mid, [0.1, 0.1, 0.01])]).expect("pin");
+    c.set_constraints(&[HeldNode {
+        node: mid,
+        position: [0.1, 0.1, 0.01],
+    }])
+    .expect("pin");
     for _ in 0..50 {
         c.step();
     }
-    assert_eq!(c.x[mid], [0.1, 0.1, 0.01]);
-    assert!(c.set_force(10_000, [0.0; 3]).is_err());
-    assert!(c.set_force(0, [f64::NAN, 0.0, 0.0]).is_err());
+    assert_eq!(c.positions()[mid.index()], [0.1, 0.1, 0.01]);
+    assert!(c.set_force(NodeId(10_000), [0.0; 3]).is_err());
+    assert!(c.set_force(NodeId(0), [f64::NAN, 0.0, 0.0]).is_err());
 }
 
 #[test]
@@ -153,8 +158,11 @@ fn damping_slows_the_cloth_and_bad_values_are_rejected() {
     let m = material("royal-target");
     let run = |alpha: f64| {
         // 2 ms steps, where implicit Euler's own damping leaves the cloth swinging.
-        let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, 0.002).expect("cloth");
-        c.set_damping(alpha).expect("damping");
+        let params = LsmParams {
+            damping: alpha,
+            ..LsmParams::with_step(0.002)
+        };
+        let mut c = Cloth::new(&m, 16, 0.2, Clamp::TwoEdges, params).expect("cloth");
         let mut speeds = Vec::new();
         for _ in 0..200 {
             c.step();
@@ -168,9 +176,12 @@ fn damping_slows_the_cloth_and_bad_values_are_rejected() {
         damped < 0.5 * free,
         "late speeds {damped} m/s with damping vs {free} m/s without"
     );
-    let mut c = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, 0.04).expect("cloth");
     for bad in [-1.0, f64::NAN, 1e9] {
-        let e = c.set_damping(bad).expect_err("bad damping");
+        let params = LsmParams {
+            damping: bad,
+            ..LsmParams::default()
+        };
+        let e = Cloth::new(&m, 8, 0.2, Clamp::TwoEdges, params).expect_err("bad damping");
         assert!(e.to_string().contains("damping"), "{e}");
     }
 }

@@ -4,8 +4,8 @@
 use crate::cmd::fabric::resolve;
 use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
-use anyhow::{Context, Result, bail};
-use haptex_cloth::lsm::{Clamp, Cloth};
+use anyhow::{Result, bail};
+use haptex_cloth::lsm::{Clamp, Cloth, LsmError, LsmParams};
 use haptex_fabric::Material;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -119,10 +119,14 @@ fn simulate(
     h: f64,
     seconds: f64,
 ) -> Result<(Cloth, Vec<f64>, Option<f64>)> {
-    let mut c = Cloth::new(m, n, a.side, clamp, h)?;
-    c.iterations = a.iterations;
-    c.set_hysteresis(!a.elastic);
-    c.set_damping(a.damping).context("--damping")?;
+    let params = LsmParams {
+        step: h,
+        iterations: a.iterations,
+        damping: a.damping,
+        hysteresis: !a.elastic,
+        ..LsmParams::default()
+    };
+    let mut c = new_cloth(m, n, a.side, clamp, params)?;
     let steps = (seconds / h).round().max(1.0) as usize;
     let mut times = Vec::with_capacity(steps);
     let mut sags = Vec::with_capacity(steps);
@@ -148,11 +152,20 @@ fn simulate(
     Ok((c, times, settled))
 }
 
+/// The cloth of a run; a damping out of range is reported as the `--damping` option's.
+fn new_cloth(m: &Material, n: usize, side: f64, clamp: Clamp, p: LsmParams) -> Result<Cloth> {
+    match Cloth::new(m, n, side, clamp, p) {
+        Ok(c) => Ok(c),
+        Err(e @ LsmError::Damping { .. }) => Err(anyhow::Error::new(e).context("--damping")),
+        Err(e) => Err(e.into()),
+    }
+}
+
 fn write_outputs(target: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     let stage = Staged::new(target)?;
     let dir = stage.dir();
     let mut obj = String::from("# HAPTEX LSM settled cloth\n");
-    for p in &c.x {
+    for p in c.positions() {
         let _ = writeln!(obj, "v {} {} {}", p[0], p[1], p[2]);
     }
     for t in c.triangles() {
@@ -160,13 +173,13 @@ fn write_outputs(target: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     }
     stage.write("cloth.obj", &obj)?;
     // Side profile: the middle row across the clamps (z against x) and the middle column.
-    let n = c.n;
+    let (n, x) = (c.grid(), c.positions());
     let mid = n / 2;
     let row: Vec<(f64, f64)> = (0..n)
-        .map(|i| (c.x[mid * n + i][0], c.x[mid * n + i][2] * 1e3))
+        .map(|i| (x[mid * n + i][0], x[mid * n + i][2] * 1e3))
         .collect();
     let col: Vec<(f64, f64)> = (0..n)
-        .map(|j| (c.x[j * n + mid][1], c.x[j * n + mid][2] * 1e3))
+        .map(|j| (x[j * n + mid][1], x[j * n + mid][2] * 1e3))
         .collect();
     xy_svg(
         &dir.join("profile.svg"),
@@ -189,9 +202,9 @@ fn write_outputs(target: &Path, c: &Cloth, metrics: &str) -> Result<()> {
     let series: Vec<Series> = (0..n)
         .step_by((n / 6).max(1))
         .map(|j| Series {
-            label: format!("row y = {:.3} m", c.x[j * n][1]),
+            label: format!("row y = {:.3} m", x[j * n][1]),
             points: (0..n)
-                .map(|i| (c.x[j * n + i][0], c.x[j * n + i][2] * 1e3))
+                .map(|i| (x[j * n + i][0], x[j * n + i][2] * 1e3))
                 .collect(),
         })
         .collect();
@@ -284,10 +297,14 @@ fn accuracy(
     let n = 64;
     let steps = (2.0 / h).round().max(1.0) as usize;
     const CONVERGED: usize = 80;
-    let mut c = Cloth::new(m, n, a.side, clamp, h)?;
-    c.set_hysteresis(hysteresis);
-    c.set_damping(a.damping).context("--damping")?;
-    c.iterations = CONVERGED;
+    let params = LsmParams {
+        step: h,
+        iterations: CONVERGED,
+        damping: a.damping,
+        hysteresis,
+        ..LsmParams::default()
+    };
+    let mut c = new_cloth(m, n, a.side, clamp, params)?;
     let mut states = Vec::with_capacity(steps + 1);
     states.push(c.clone());
     for _ in 0..steps {
@@ -305,7 +322,7 @@ fn accuracy(
     let sag = states.iter().map(|c| c.max_sag()).fold(0.0, f64::max);
     let motion = states
         .windows(2)
-        .map(|w| dist(&w[1].x, &w[0].x))
+        .map(|w| dist(w[1].positions(), w[0].positions()))
         .fold(0.0, f64::max);
     let mut s = String::new();
     let what = if hysteresis {
@@ -326,19 +343,19 @@ fn accuracy(
         let mut ts = Vec::with_capacity(steps);
         for w in states.windows(2) {
             let mut c = w[0].clone();
-            c.iterations = k;
+            c.set_iterations(k)?;
             let t = Instant::now();
             c.step();
             ts.push(t.elapsed().as_secs_f64() * 1e3);
-            locals.push(dist(&c.x, &w[1].x));
+            locals.push(dist(c.positions(), w[1].positions()));
         }
         let local = locals.iter().copied().fold(0.0, f64::max);
         let mut c = states[0].clone();
-        c.iterations = k;
+        c.set_iterations(k)?;
         let mut traj = 0.0f64;
         for r in &states[1..] {
             c.step();
-            traj = traj.max(dist(&c.x, &r.x));
+            traj = traj.max(dist(c.positions(), r.positions()));
         }
         let st = median_p99(ts);
         let _ = writeln!(

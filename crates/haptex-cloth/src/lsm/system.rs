@@ -1,0 +1,265 @@
+//! The constant system matrix `H₀ = M/h² + αM/h + Σ w AᵀA`: its assembly in compressed
+//! columns over the free nodes in nested-dissection order, and its faer Cholesky factor.
+
+use super::*;
+
+/// The constant system matrix, factored once by faer's sparse Cholesky. The free nodes are
+/// numbered in a nested-dissection order of the grid (see [`nested_dissection`]), so the
+/// factor is computed without a further fill-reducing permutation; solves run on one core
+/// with a preallocated workspace (no allocation per solve).
+pub(super) struct Factor {
+    pub(super) n: usize,
+    pub(super) symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    pub(super) values: Vec<f64>,
+}
+
+impl std::fmt::Debug for Factor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Factor {{ n: {}, nnz(L): {} }}",
+            self.n,
+            self.values.len()
+        )
+    }
+}
+
+impl Factor {
+    /// Factor the symmetric matrix given by its upper triangle in compressed columns (rows
+    /// sorted within each column; faer reads the upper side as-is when no ordering is
+    /// asked of it).
+    pub(super) fn new(
+        n: usize,
+        col_ptr: Vec<usize>,
+        row_idx: Vec<usize>,
+        values: Vec<f64>,
+    ) -> Result<Factor, LsmError> {
+        use faer::sparse::linalg::cholesky::{
+            CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
+        };
+        let pattern = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let m = faer::sparse::SparseColMat::new(pattern, values);
+        let symbolic = factorize_symbolic_cholesky(
+            m.symbolic(),
+            faer::Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| LsmError::Symbolic {
+            detail: format!("{e:?}"),
+        })?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut mem = faer::dyn_stack::MemBuffer::new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
+        );
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                m.as_ref(),
+                faer::Side::Upper,
+                Default::default(),
+                faer::Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|_| LsmError::NotPositiveDefinite)?;
+        Ok(Factor {
+            n,
+            symbolic,
+            values,
+        })
+    }
+
+    /// Workspace a three-column solve needs.
+    pub(super) fn scratch(&self) -> faer::dyn_stack::StackReq {
+        self.symbolic
+            .solve_in_place_scratch::<f64>(3, faer::Par::Seq)
+    }
+
+    /// Solve in place for the three coordinates, `x` interleaved (`[x₀ y₀ z₀ x₁ …]`).
+    pub(super) fn solve3(&self, x: &mut [f64], mem: &mut faer::dyn_stack::MemBuffer) {
+        use faer::sparse::linalg::cholesky::LltRef;
+        let rhs = faer::MatMut::from_row_major_slice_mut(x, self.n, 3);
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            faer::Conj::No,
+            rhs,
+            faer::Par::Seq,
+            faer::dyn_stack::MemStack::new(mem),
+        );
+    }
+
+    /// Bytes of the factor: its values and (an upper bound of) its row indices.
+    pub(super) fn bytes(&self) -> usize {
+        self.values.len() * (std::mem::size_of::<f64>() + std::mem::size_of::<usize>())
+            + self.n * 4 * std::mem::size_of::<usize>()
+    }
+}
+
+/// Free nodes of an `n×n` grid in nested-dissection order: split the box across its longer
+/// side by a separator one grid line wide (`H₀`'s stencil, the triangles', couples only nodes
+/// of adjacent lines), order each half recursively, then the separator. For a 2-D grid this
+/// keeps the Cholesky fill at O(N log N) (George 1973), well below minimum-degree orderings.
+pub(super) fn nested_dissection(n: usize, fixed: &[bool]) -> Vec<usize> {
+    fn rec(n: usize, fixed: &[bool], i: (usize, usize), j: (usize, usize), out: &mut Vec<usize>) {
+        let (wi, wj) = (i.1 - i.0, j.1 - j.0);
+        let push = |out: &mut Vec<usize>, i: (usize, usize), j: (usize, usize)| {
+            for jj in j.0..j.1 {
+                for ii in i.0..i.1 {
+                    let k = jj * n + ii;
+                    if !fixed[k] {
+                        out.push(k);
+                    }
+                }
+            }
+        };
+        if wi * wj <= 48 || wi.max(wj) < 6 {
+            push(out, i, j);
+            return;
+        }
+        if wi >= wj {
+            let m = i.0 + wi / 2;
+            rec(n, fixed, (i.0, m), j, out);
+            rec(n, fixed, (m + 1, i.1), j, out);
+            push(out, (m, m + 1), j);
+        } else {
+            let m = j.0 + wj / 2;
+            rec(n, fixed, i, (j.0, m), out);
+            rec(n, fixed, i, (m + 1, j.1), out);
+            push(out, i, (m, m + 1));
+        }
+    }
+    let mut out = Vec::with_capacity(n * n);
+    rec(n, fixed, (0, n), (0, n), &mut out);
+    out
+}
+
+impl Cloth {
+    /// Number the free nodes (nested dissection), point the triangles at them, factor the
+    /// dynamic system and size the workspace.
+    pub(super) fn renumber(&mut self) -> Result<(), LsmError> {
+        self.number(nested_dissection(self.n, &self.fixed));
+        self.system = std::sync::Arc::new(self.assemble(true)?);
+        self.statics = None;
+        self.work = Work::new(self.x.len(), self.free.len(), self.system.scratch());
+        Ok(())
+    }
+
+    /// Number the free nodes in the order `free` and point the triangles and hinges at
+    /// their free indices.
+    pub(super) fn number(&mut self, free: Vec<usize>) {
+        self.free = free;
+        self.map = vec![-1; self.x.len()];
+        for (fi, &k) in self.free.iter().enumerate() {
+            self.map[k] = fi as isize;
+        }
+        let map = &self.map;
+        let f = |k: u32| {
+            let m = map[k as usize];
+            if m < 0 { FIXED } else { m as u32 }
+        };
+        for t in &mut self.tris {
+            t.free = t.nodes.map(f);
+        }
+        for hg in &mut self.hinges {
+            hg.free = hg.nodes.map(f);
+        }
+    }
+
+    /// Assemble `H₀` (without the inertia term for a static solve) directly in compressed
+    /// columns, upper triangle, and factor it. The pattern comes from the triangles, so no
+    /// triplet list of all contributions is ever held.
+    pub(super) fn assemble(&self, inertia: bool) -> Result<Factor, LsmError> {
+        let nf = self.free.len();
+        // Each contribution is visited twice: once for the pattern, once for the values.
+        let visit = |f: &mut dyn FnMut(u32, u32, f64)| {
+            for t in &self.tris {
+                let sh = &self.shapes[t.shape as usize];
+                for term in 0..4 {
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            f(
+                                t.free[r],
+                                t.free[c],
+                                sh.w[term] * sh.coef[term][r] * sh.coef[term][c],
+                            );
+                        }
+                    }
+                }
+            }
+        };
+        let mut cols: Vec<Vec<u32>> = (0..nf as u32).map(|j| vec![j]).collect();
+        visit(&mut |a, b, _| {
+            if a != FIXED && b != FIXED && a < b {
+                cols[b as usize].push(a);
+            }
+        });
+        let mut col_ptr = Vec::with_capacity(nf + 1);
+        col_ptr.push(0usize);
+        let mut row_idx = Vec::new();
+        for c in &mut cols {
+            c.sort_unstable();
+            c.dedup();
+            row_idx.extend(c.iter().map(|&r| r as usize));
+            col_ptr.push(row_idx.len());
+            *c = Vec::new();
+        }
+        drop(cols);
+        let mut values = vec![0.0; row_idx.len()];
+        let mut add = |a: u32, b: u32, v: f64| {
+            if a != FIXED && b != FIXED && a <= b {
+                let (lo, hi) = (col_ptr[b as usize], col_ptr[b as usize + 1]);
+                if let Ok(p) = row_idx[lo..hi].binary_search(&(a as usize)) {
+                    values[lo + p] += v;
+                }
+            }
+        };
+        if inertia {
+            for (fi, &k) in self.free.iter().enumerate() {
+                let m = self.mass[k];
+                add(
+                    fi as u32,
+                    fi as u32,
+                    m / (self.params.step * self.params.step)
+                        + self.params.damping * m / self.params.step,
+                );
+            }
+        }
+        visit(&mut add);
+        Factor::new(nf, col_ptr, row_idx, values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lsm::test_support::*;
+
+    #[test]
+    fn nested_dissection_orders_every_free_node_once() {
+        for n in [3usize, 8, 17, 64] {
+            let fixed: Vec<bool> = (0..n * n).map(|k| k % n == 0 || k % 7 == 3).collect();
+            let order = nested_dissection(n, &fixed);
+            let mut seen = vec![false; n * n];
+            for &k in &order {
+                assert!(!fixed[k] && !seen[k], "node {k} fixed or repeated");
+                seen[k] = true;
+            }
+            assert_eq!(order.len(), fixed.iter().filter(|f| !**f).count());
+        }
+    }
+
+    #[test]
+    fn nested_dissection_keeps_the_factor_small() {
+        // Against the natural (row-by-row) numbering, whose fill grows as N^1.5.
+        let m = material();
+        let c = Cloth::new(&m, 48, 0.2, Clamp::TwoEdges, LsmParams::default()).expect("cloth");
+        let nd = c.factor_nnz();
+        let mut natural = c.clone();
+        natural.number((0..c.x.len()).filter(|&k| !c.fixed[k]).collect());
+        let banded = natural.assemble(true).expect("factor").values.len();
+        assert!(
+            (nd as f64) < 0.8 * banded as f64,
+            "nested dissection {nd} entries vs natural order {banded}"
+        );
+    }
+}

@@ -27,6 +27,7 @@
 //! from the held motor force), encoder differentiation `D(z) = (z−1)/(T z)`, one sample of
 //! computation delay `z⁻¹` on the motor command, filters by Tustin prewarped at their
 //! cut-off when it lies below 0.9·Nyquist (plain Tustin above: the paper's `F_V2` sits at
+//! 500 Hz, the Nyquist frequency itself, where prewarping is undefined).
 
 mod discrete;
 mod loops;
@@ -49,7 +50,7 @@ use haptex_lti::{Family, LtiError, Tf, hz_to_rad, rad_to_hz};
 use loops::{
     at_dc, build_loops, closed_bandwidth, critical_gain, design_grid, loop_margins, scaled, tf_of,
 };
-use robustness::{margin_based_k_f, robustness_sweep};
+use robustness::{KfLimits, margin_based_k_f, robustness_sweep};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -283,21 +284,12 @@ pub fn design_with_search(
     let k_f_upper_paper = hz_to_rad(crate::paper::S_V_HZ) / human.k_u_max;
     let hi = 20.0 * k_f_upper.unwrap_or(k_f_upper_paper).max(opts.k_f);
     let limits = margin_based_k_f(device, human, opts, &filters, k_v, &grid, hi)?;
-    let k_f = match kind {
-        DesignKind::Paper => opts.k_f,
-        DesignKind::Auto => limits.sampled.ok_or_else(|| {
-            DesignError::Infeasible(format!(
-                "no K_f keeps PM >= {} deg and GM >= {} dB for every user in the sampled loop",
-                opts.pm_min_deg, opts.gm_min_db
-            ))
-        })?,
-    };
+    let k_f = select_k_f(kind, &limits, opts)?;
 
     // ---- Force loop.
-    let l_f = scaled(&loops.l_f_unit, k_f);
-    let f_margins = loop_margins(&l_f, &grid)?;
-    let f_bw = closed_bandwidth(&l_f, &grid)?;
-    let k_f_critical = critical_gain(&f_margins, k_f);
+    let upper = (k_f_upper, k_f_upper_paper);
+    let (force_loop, l_f) =
+        force_loop_at(&loops.l_f_unit, filters.ff_spec, k_f, upper, &limits, &grid)?;
     let statics = static_figures(&l_f, &filters.fv1, device, k_v, k_f);
 
     // ---- Discrete loops.
@@ -316,16 +308,7 @@ pub fn design_with_search(
 
     Ok(Design {
         kind,
-        plant: PlantSummary {
-            s_u_hz: rad_to_hz(plant.s_u()),
-            s_g_hz: rad_to_hz(plant.s_g()),
-            s_r_hz: rad_to_hz(s_r),
-            s_u_prime_hz: rad_to_hz(plant.s_u_prime()),
-            m_tot_kg: plant.m_tot(),
-            m_r_kg: plant.m_r(),
-            device: *device,
-            human: *human,
-        },
+        plant: PlantSummary::of(&plant, device, human),
         velocity_loop: VelocityLoop {
             filter: filters.fv1_spec,
             fv2_cutoff_hz: opts.fv2_cutoff_hz,
@@ -340,20 +323,7 @@ pub fn design_with_search(
             filter_search: search,
             paper_filter_check: paper_check,
         },
-        force_loop: ForceLoop {
-            filter: filters.ff_spec,
-            k_f,
-            k_f_upper,
-            k_f_upper_paper_s_v: k_f_upper_paper,
-            k_f_max_for_margins: limits.continuous,
-            k_f_max_for_margins_discrete: limits.sampled,
-            crossover_hz: f_margins.crossover_hz,
-            phase_margin_deg: f_margins.phase_margin_deg,
-            gain_margin_db: f_margins.gain_margin_db,
-            bandwidth_hz: f_bw,
-            margins: f_margins,
-            k_f_critical,
-        },
+        force_loop,
         static_error_pct: statics.static_error_pct,
         static_error_exact_pct: statics.static_error_exact_pct,
         disturbance_n_per_mps: statics.disturbance,
@@ -387,6 +357,22 @@ fn select_fv1(
             })?
             .candidate
             .filter),
+    }
+}
+
+impl PlantSummary {
+    /// The summary of `plant`, the stiffest user of `human` on `device`.
+    fn of(plant: &Plant, device: &DeviceParams, human: &HumanParams) -> PlantSummary {
+        PlantSummary {
+            s_u_hz: rad_to_hz(plant.s_u()),
+            s_g_hz: rad_to_hz(plant.s_g()),
+            s_r_hz: rad_to_hz(plant.s_r()),
+            s_u_prime_hz: rad_to_hz(plant.s_u_prime()),
+            m_tot_kg: plant.m_tot(),
+            m_r_kg: plant.m_r(),
+            device: *device,
+            human: *human,
+        }
     }
 }
 
@@ -462,6 +448,56 @@ fn velocity_bandwidth(
     } else {
         None
     })
+}
+
+/// Stage 5, continued: `K_f` is the paper's, or the largest that keeps the margins in the
+/// sampled loop.
+fn select_k_f(
+    kind: DesignKind,
+    limits: &KfLimits,
+    opts: &DesignOptions,
+) -> Result<f64, DesignError> {
+    match kind {
+        DesignKind::Paper => Ok(opts.k_f),
+        DesignKind::Auto => limits.sampled.ok_or_else(|| {
+            DesignError::Infeasible(format!(
+                "no K_f keeps PM >= {} deg and GM >= {} dB for every user in the sampled loop",
+                opts.pm_min_deg, opts.gm_min_db
+            ))
+        }),
+    }
+}
+
+/// The force loop at `k_f` (the unit-gain loop `l_f_unit` scaled): margins, bandwidth and
+/// critical gain, with the filter `ff_spec`, the upper limits `(K_F, K_F with the paper's
+/// s_V)` and the margin-based limits of `K_f`; also returns the scaled loop.
+fn force_loop_at(
+    l_f_unit: &Block,
+    ff_spec: FilterSpec,
+    k_f: f64,
+    (k_f_upper, k_f_upper_paper_s_v): (Option<f64>, f64),
+    limits: &KfLimits,
+    grid: &[f64],
+) -> Result<(ForceLoop, Block), DesignError> {
+    let l_f = scaled(l_f_unit, k_f);
+    let margins = loop_margins(&l_f, grid)?;
+    let bandwidth_hz = closed_bandwidth(&l_f, grid)?;
+    let k_f_critical = critical_gain(&margins, k_f);
+    let force_loop = ForceLoop {
+        filter: ff_spec,
+        k_f,
+        k_f_upper,
+        k_f_upper_paper_s_v,
+        k_f_max_for_margins: limits.continuous,
+        k_f_max_for_margins_discrete: limits.sampled,
+        crossover_hz: margins.crossover_hz,
+        phase_margin_deg: margins.phase_margin_deg,
+        gain_margin_db: margins.gain_margin_db,
+        bandwidth_hz,
+        margins,
+        k_f_critical,
+    };
+    Ok((force_loop, l_f))
 }
 
 /// Static error and zero-force disturbance of a force loop (see the module docs).

@@ -9,3 +9,4 @@
 
 pub mod lsm;
 pub mod meshkes;
+pub mod study;

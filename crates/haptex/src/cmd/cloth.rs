@@ -6,11 +6,11 @@ use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
 use anyhow::{Result, bail};
 use haptex_cloth::lsm::{Clamp, Cloth, LsmError, LsmParams};
+use haptex_cloth::study::{self, Scene, StepTimes, median_p99, scaling};
 use haptex_fabric::Material;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Options of `haptex cloth`.
 #[derive(Debug, clap::Args)]
@@ -60,12 +60,6 @@ pub struct ClothArgs {
 }
 
 #[derive(Serialize)]
-struct StepMs {
-    median: f64,
-    p99: f64,
-}
-
-#[derive(Serialize)]
 struct Metrics {
     fabric: String,
     grid: usize,
@@ -76,7 +70,7 @@ struct Metrics {
     hysteresis: bool,
     /// Mass-proportional damping α, 1/s.
     damping_per_s: f64,
-    step_ms: StepMs,
+    step_ms: StepTimes,
     max_sag_m: f64,
     settled_s: Option<f64>,
     energy_j: f64,
@@ -97,67 +91,27 @@ fn clamp_of(s: &str) -> Result<Clamp> {
     })
 }
 
-fn median_p99(mut v: Vec<f64>) -> StepMs {
-    v.sort_by(f64::total_cmp);
-    let q = |p: f64| {
-        v.get(((v.len() as f64 - 1.0) * p).round() as usize)
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
-    StepMs {
-        median: q(0.5),
-        p99: q(0.99),
+/// The scene of the arguments, with `grid` nodes per side.
+fn scene(a: &ClothArgs, grid: usize, clamp: Clamp, h: f64) -> Scene {
+    Scene {
+        grid,
+        side: a.side,
+        clamp,
+        params: LsmParams {
+            step: h,
+            iterations: a.iterations,
+            damping: a.damping,
+            hysteresis: !a.elastic,
+            ..LsmParams::default()
+        },
     }
 }
 
-/// Simulate and return the cloth, step times (ms), and the settling time.
-fn simulate(
-    m: &Material,
-    n: usize,
-    a: &ClothArgs,
-    clamp: Clamp,
-    h: f64,
-    seconds: f64,
-) -> Result<(Cloth, Vec<f64>, Option<f64>)> {
-    let params = LsmParams {
-        step: h,
-        iterations: a.iterations,
-        damping: a.damping,
-        hysteresis: !a.elastic,
-        ..LsmParams::default()
-    };
-    let mut c = new_cloth(m, n, a.side, clamp, params)?;
-    let steps = (seconds / h).round().max(1.0) as usize;
-    let mut times = Vec::with_capacity(steps);
-    let mut sags = Vec::with_capacity(steps);
-    for _ in 0..steps {
-        let t = Instant::now();
-        c.step();
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-        sags.push(c.max_sag());
-    }
-    // Settled: from the first step after which the sag stays within 1 % of its final value.
-    let last = *sags.last().unwrap_or(&0.0);
-    let settled = sags
-        .iter()
-        .rposition(|s| (s - last).abs() > 0.01 * last.abs().max(1e-12))
-        .map(|i| (i + 1) as f64 * h)
-        .filter(|t| *t < seconds - 1e-9)
-        .or(Some(0.0).filter(|_| steps > 0));
-    let settled = if sags.len() > 1 && settled.is_some_and(|t| t >= seconds) {
-        None
-    } else {
-        settled
-    };
-    Ok((c, times, settled))
-}
-
-/// The cloth of a run; a damping out of range is reported as the `--damping` option's.
-fn new_cloth(m: &Material, n: usize, side: f64, clamp: Clamp, p: LsmParams) -> Result<Cloth> {
-    match Cloth::new(m, n, side, clamp, p) {
-        Ok(c) => Ok(c),
-        Err(e @ LsmError::Damping { .. }) => Err(anyhow::Error::new(e).context("--damping")),
-        Err(e) => Err(e.into()),
+/// A damping out of range is reported as the `--damping` option's.
+fn flag(e: LsmError) -> anyhow::Error {
+    match e {
+        e @ LsmError::Damping { .. } => anyhow::Error::new(e).context("--damping"),
+        e => e.into(),
     }
 }
 
@@ -246,21 +200,20 @@ fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
         a.iterations
     );
     let mut rows = Vec::new();
-    for n in [16usize, 32, 64, 128] {
-        let (c, t, _) = simulate(m, n, a, clamp, h, 40.0 * h)?;
-        let st = median_p99(t);
-        let mem = c.memory_bytes() as f64 / 1e6;
+    let sc = scaling(m, &scene(a, 0, clamp, h), &[16, 32, 64, 128]).map_err(flag)?;
+    for r in &sc {
+        let (n, st, mem) = (r.grid, r.step_ms, r.memory_mb);
         let _ = writeln!(
             s,
             "| {n}² | {} | {:.3} | {:.3} | {:.2} | {} | {:.1} |",
-            c.nodes(),
+            r.nodes,
             st.median,
             st.p99,
-            1e3 * st.median / c.nodes() as f64,
-            c.factor_nnz(),
+            1e3 * st.median / r.nodes as f64,
+            r.factor_nnz,
             mem
         );
-        rows.push(serde_json::json!({"grid": n, "nodes": c.nodes(), "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": mem, "factor_nnz": c.factor_nnz()}));
+        rows.push(serde_json::json!({"grid": n, "nodes": r.nodes, "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": mem, "factor_nnz": r.factor_nnz}));
     }
     let rss = peak_rss_mb();
     if let Some(r) = rss {
@@ -291,39 +244,15 @@ fn accuracy(
     h: f64,
     hysteresis: bool,
 ) -> Result<(String, Vec<serde_json::Value>)> {
-    // Accuracy against iterations, at 64² over the first 2 s of settling. The one-step
-    // error starts every step from the converged trajectory (the solver's own error); the
-    // trajectory error lets the errors accumulate.
-    let n = 64;
-    let steps = (2.0 / h).round().max(1.0) as usize;
-    const CONVERGED: usize = 80;
-    let params = LsmParams {
-        step: h,
-        iterations: CONVERGED,
-        damping: a.damping,
-        hysteresis,
-        ..LsmParams::default()
+    let sc = Scene {
+        params: LsmParams {
+            hysteresis,
+            ..scene(a, 64, clamp, h).params
+        },
+        ..scene(a, 64, clamp, h)
     };
-    let mut c = new_cloth(m, n, a.side, clamp, params)?;
-    let mut states = Vec::with_capacity(steps + 1);
-    states.push(c.clone());
-    for _ in 0..steps {
-        c.step();
-        states.push(c.clone());
-    }
-    let dist = |x: &[[f64; 3]], r: &[[f64; 3]]| {
-        x.iter()
-            .zip(r)
-            .map(|(p, q)| {
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-            })
-            .fold(0.0, f64::max)
-    };
-    let sag = states.iter().map(|c| c.max_sag()).fold(0.0, f64::max);
-    let motion = states
-        .windows(2)
-        .map(|w| dist(w[1].positions(), w[0].positions()))
-        .fold(0.0, f64::max);
+    let r = study::accuracy(m, &sc).map_err(flag)?;
+    let (n, steps, motion, sag) = (r.grid, r.steps, r.max_motion_m, r.max_sag_m);
     let mut s = String::new();
     let what = if hysteresis {
         "with hysteresis (the model `cloth` runs). The slips make the motion path-dependent, so a trajectory error, once made, stays."
@@ -332,42 +261,25 @@ fn accuracy(
     };
     let _ = writeln!(
         s,
-        "\n# Accuracy per iteration count ({n}², {steps} steps of {} ms from rest), {what}\n\nAgainst the trajectory solved to convergence ({CONVERGED} iterations per step): one-step error, the largest node distance after one step from a converged state (the largest motion of a node in one step is {:.1} µm); trajectory error, the largest node distance over all steps of a run at that iteration count; largest sag {:.3} mm.\n\n| iterations | step median (ms) | one-step error (µm) | of the step's motion | trajectory error (µm) | of the sag |\n|---|---|---|---|---|---|",
+        "\n# Accuracy per iteration count ({n}², {steps} steps of {} ms from rest), {what}\n\nAgainst the trajectory solved to convergence ({} iterations per step): one-step error, the largest node distance after one step from a converged state (the largest motion of a node in one step is {:.1} µm); trajectory error, the largest node distance over all steps of a run at that iteration count; largest sag {:.3} mm.\n\n| iterations | step median (ms) | one-step error (µm) | of the step's motion | trajectory error (µm) | of the sag |\n|---|---|---|---|---|---|",
         a.step_ms,
+        study::CONVERGED,
         motion * 1e6,
         sag * 1e3
     );
     let mut acc = Vec::new();
-    for k in [2usize, 3, 4, 6, 8, 10, 15] {
-        let mut locals = Vec::with_capacity(steps);
-        let mut ts = Vec::with_capacity(steps);
-        for w in states.windows(2) {
-            let mut c = w[0].clone();
-            c.set_iterations(k)?;
-            let t = Instant::now();
-            c.step();
-            ts.push(t.elapsed().as_secs_f64() * 1e3);
-            locals.push(dist(c.positions(), w[1].positions()));
-        }
-        let local = locals.iter().copied().fold(0.0, f64::max);
-        let mut c = states[0].clone();
-        c.set_iterations(k)?;
-        let mut traj = 0.0f64;
-        for r in &states[1..] {
-            c.step();
-            traj = traj.max(dist(c.positions(), r.positions()));
-        }
-        let st = median_p99(ts);
+    for row in &r.rows {
+        let (k, local, traj) = (row.iterations, row.one_step_error_m, row.trajectory_error_m);
         let _ = writeln!(
             s,
             "| {k} | {:.3} | {:.3} | {:.2} % | {:.2} | {:.3} % |",
-            st.median,
+            row.step_ms_median,
             local * 1e6,
             100.0 * local / motion,
             traj * 1e6,
             100.0 * traj / sag
         );
-        acc.push(serde_json::json!({"iterations": k, "step_ms_median": st.median, "one_step_error_m": local, "trajectory_error_m": traj, "trajectory_relative": traj / sag}));
+        acc.push(serde_json::json!({"iterations": k, "step_ms_median": row.step_ms_median, "one_step_error_m": local, "trajectory_error_m": traj, "trajectory_relative": row.trajectory_relative}));
     }
     Ok((s, acc))
 }
@@ -392,25 +304,27 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     let h = a.step_ms * 1e-3;
     if a.study {
         let mut s = format!(
-            "# Mesh refinement: settled sag of {} ({}, {} m, {} s at {} ms)\n\n| grid | nodes | max sag (mm) | change vs previous |\n|---|---|---|---|\n",
+            "# Mesh refinement: settled sag of {} ({}, {} m, {} s at {} ms)\n\n",
             fabric.name, a.clamp, a.side, a.seconds, a.step_ms
         );
+        let study = study::refinement(&m, &scene(a, 0, clamp, h), a.seconds, &[32, 64, 128])
+            .map_err(flag)?;
+        let mut t = MdTable::new(&["grid", "nodes", "max sag (mm)", "change vs previous"]);
         let mut prev: Option<f64> = None;
         let mut rows = Vec::new();
-        for n in [32usize, 64, 128] {
-            let (c, _, _) = simulate(&m, n, a, clamp, h, a.seconds)?;
-            let sag = c.max_sag();
-            let _ = writeln!(
-                s,
-                "| {n}² | {} | {:.4} | {} |",
-                n * n,
-                sag * 1e3,
+        for r in &study {
+            let (n, sag) = (r.grid, r.max_sag_m);
+            t.row([
+                format!("{n}²"),
+                format!("{}", r.nodes),
+                format!("{:.4}", sag * 1e3),
                 prev.map(|p| format!("{:+.2} %", 100.0 * (sag - p) / p))
-                    .unwrap_or_default()
-            );
-            rows.push(serde_json::json!({"grid": n, "nodes": n * n, "max_sag_m": sag}));
+                    .unwrap_or_default(),
+            ]);
+            rows.push(serde_json::json!({"grid": n, "nodes": r.nodes, "max_sag_m": sag}));
             prev = Some(sag);
         }
+        s.push_str(t.render());
         return if a.json {
             crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
         } else {
@@ -420,20 +334,9 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     if a.bench {
         return bench(&m, a, clamp, h);
     }
-    let (c, times, settled) = simulate(&m, a.grid, a, clamp, h, a.seconds)?;
-    // The static equilibrium of the same model, solved separately from the flat cloth with
-    // the loading history the run left behind (up to 64²: a tight static solve at 128²
-    // takes minutes).
-    let stat = if a.grid <= 64 {
-        let mut st_cloth = c.clone();
-        st_cloth.reset_to_rest();
-        st_cloth
-            .solve_static(1e-10, 100_000)
-            .ok()
-            .map(|_| st_cloth.max_sag())
-    } else {
-        None
-    };
+    let run = study::settle(&m, &scene(a, a.grid, clamp, h), a.seconds).map_err(flag)?;
+    let (c, times, settled) = (run.cloth, run.step_ms, run.settled_s);
+    let stat = study::static_sag(&c);
     let metrics = Metrics {
         fabric: fabric.name.clone(),
         grid: a.grid,

@@ -1,6 +1,6 @@
 //! `haptex design`: the controller dimensioning as a report.
 
-use crate::output::Staged;
+use crate::output::{MdTable, Staged};
 use crate::plot::{BodeCurve, Series, bode_svg, xy_svg};
 use anyhow::{Context, Result};
 use haptex_control::design::{Design, DesignKind, design_loops};
@@ -98,15 +98,22 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         "## Plant (stiffest user, K_u,max = {} N/m)\n",
         p.human.k_u_max
     );
-    let _ = writeln!(s, "| quantity | model | paper | diff |\n|---|---|---|---|");
+    let mut t = MdTable::new(&["quantity", "model", "paper", "diff"]);
     for (name, m, pv) in [
         ("s_u (Hz)", p.s_u_hz, paper::S_U_HZ),
         ("s_g (Hz)", p.s_g_hz, paper::S_G_HZ),
         ("s_r (Hz)", p.s_r_hz, paper::S_R_HZ),
         ("s_u',max (Hz)", p.s_u_prime_hz, paper::S_U_PRIME_HZ),
     ] {
-        let _ = writeln!(s, "| {name} | {m:.3} | {pv} | {} |", rel(Some(m), pv));
+        t.row([
+            name.into(),
+            format!("{m:.3}"),
+            pv.to_string(),
+            rel(Some(m), pv),
+        ]);
     }
+    s.push_str(t.render());
+    // The masses have no paper value; their empty cells are written "| |", not "|  |".
     let _ = writeln!(s, "| M_tot (kg) | {:.4} | | |", p.m_tot_kg);
     let _ = writeln!(s, "| M_r (kg) | {:.5} | | |\n", p.m_r_kg);
 
@@ -119,35 +126,44 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         v.filter_search.len(),
         top.min(v.filter_search.len())
     );
-    let _ = writeln!(
-        s,
-        "| rank | family | order | ripple (dB) | stop band (dB) | cut-off (Hz) | s_p (Hz) | s_r - s_p (Hz) | K_v | velocity PM / GM | feasible |\n|---|---|---|---|---|---|---|---|---|---|---|"
-    );
+    let mut t = MdTable::new(&[
+        "rank",
+        "family",
+        "order",
+        "ripple (dB)",
+        "stop band (dB)",
+        "cut-off (Hz)",
+        "s_p (Hz)",
+        "s_r - s_p (Hz)",
+        "K_v",
+        "velocity PM / GM",
+        "feasible",
+    ]);
+    let db = |x: Option<f64>| x.map(|x| format!("{x}")).unwrap_or_default();
     for (i, rc) in v.filter_search.iter().take(top).enumerate() {
         let c = &rc.candidate;
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.1} | {} / {} | {} |",
-            i + 1,
-            c.filter.family_name,
-            c.filter.order,
-            c.filter
-                .ripple_db
-                .map(|x| format!("{x}"))
-                .unwrap_or_default(),
-            c.filter.stop_db.map(|x| format!("{x}")).unwrap_or_default(),
-            c.filter.cutoff_hz,
-            c.s_p_hz,
-            c.metric_hz,
-            rc.k_v,
-            fmt_opt(rc.velocity_phase_margin_deg, 1),
-            fmt_opt(rc.velocity_gain_margin_db, 1),
+        t.row([
+            (i + 1).to_string(),
+            c.filter.family_name.to_string(),
+            c.filter.order.to_string(),
+            db(c.filter.ripple_db),
+            db(c.filter.stop_db),
+            format!("{:.2}", c.filter.cutoff_hz),
+            format!("{:.2}", c.s_p_hz),
+            format!("{:.2}", c.metric_hz),
+            format!("{:.1}", rc.k_v),
+            format!(
+                "{} / {}",
+                fmt_opt(rc.velocity_phase_margin_deg, 1),
+                fmt_opt(rc.velocity_gain_margin_db, 1)
+            ),
             match &rc.infeasible_because {
                 None => "yes".to_string(),
                 Some(w) => format!("no: {w}"),
-            }
-        );
+            },
+        ]);
     }
+    s.push_str(t.render());
     if let Some(first) = v.filter_search.first() {
         let _ = writeln!(
             s,
@@ -203,10 +219,6 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
 
     // The two designs side by side.
     let _ = writeln!(s, "## Paper design and auto design side by side\n");
-    let _ = writeln!(
-        s,
-        "| quantity | paper design | auto design | paper's tables |\n|---|---|---|---|"
-    );
     // Each row: name, how to read it from a design, the paper's value.
     type Cell = fn(&Design) -> String;
     let rows: Vec<(&str, Cell, String)> = vec![
@@ -331,14 +343,11 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             String::new(),
         ),
     ];
-    for (name, cell, paper_value) in &rows {
-        let _ = writeln!(
-            s,
-            "| {name} | {} | {} | {paper_value} |",
-            cell(paper_d),
-            cell(auto_d)
-        );
+    let mut t = MdTable::new(&["quantity", "paper design", "auto design", "paper's tables"]);
+    for (name, cell, paper_value) in rows {
+        t.row([name.into(), cell(paper_d), cell(auto_d), paper_value]);
     }
+    s.push_str(t.render());
 
     // Continuous vs discrete.
     let _ = writeln!(
@@ -350,27 +359,32 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             DesignKind::Auto => "auto",
         }
     );
-    let _ = writeln!(
-        s,
-        "| loop | PM cont. (deg) | PM disc. (deg) | GM cont. (dB) | GM disc. (dB) | crossover cont. (Hz) | crossover disc. (Hz) | stable cont./disc. |\n|---|---|---|---|---|---|---|---|"
-    );
+    let mut t = MdTable::new(&[
+        "loop",
+        "PM cont. (deg)",
+        "PM disc. (deg)",
+        "GM cont. (dB)",
+        "GM disc. (dB)",
+        "crossover cont. (Hz)",
+        "crossover disc. (Hz)",
+        "stable cont./disc.",
+    ]);
     for (name, c, d) in [
         ("velocity", &v.margins, &primary.discrete.velocity_loop),
         ("force", &f.margins, &primary.discrete.force_loop),
     ] {
-        let _ = writeln!(
-            s,
-            "| {name} | {} | {} | {} | {} | {} | {} | {}/{} |",
+        t.row([
+            name.into(),
             fmt_opt(c.phase_margin_deg, 2),
             fmt_opt(d.phase_margin_deg, 2),
             fmt_opt(c.gain_margin_db, 2),
             fmt_opt(d.gain_margin_db, 2),
             fmt_opt(c.crossover_hz, 2),
             fmt_opt(d.crossover_hz, 2),
-            c.closed_loop_stable,
-            d.closed_loop_stable
-        );
+            format!("{}/{}", c.closed_loop_stable, d.closed_loop_stable),
+        ]);
     }
+    s.push_str(t.render());
     let _ = writeln!(
         s,
         "\nAll crossings (continuous): velocity gain crossings (Hz, PM) {:?}; phase crossings (Hz, GM) {:?}; force gain crossings {:?}; phase crossings {:?}.",
@@ -390,46 +404,44 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         s,
         "\n## Robustness over users (Fig. 12; filters and gains of the K_u,max design)\n"
     );
-    let _ = writeln!(
-        s,
-        "| K_u (N/m) | force PM (deg) | force GM (dB) | force bandwidth (Hz) | velocity PM (deg) | stable |\n|---|---|---|---|---|---|"
-    );
+    let mut t = MdTable::new(&[
+        "K_u (N/m)",
+        "force PM (deg)",
+        "force GM (dB)",
+        "force bandwidth (Hz)",
+        "velocity PM (deg)",
+        "stable",
+    ]);
     for r in &primary.robustness {
-        let _ = writeln!(
-            s,
-            "| {:.1}{} | {} | {} | {} | {} | {} |",
-            r.k_u,
-            if r.beyond_design_case {
-                " (beyond K_u,max)"
-            } else {
-                ""
-            },
+        let beyond = if r.beyond_design_case {
+            " (beyond K_u,max)"
+        } else {
+            ""
+        };
+        t.row([
+            format!("{:.1}{beyond}", r.k_u),
             fmt_opt(r.phase_margin_deg, 2),
             fmt_opt(r.gain_margin_db, 2),
             fmt_opt(r.bandwidth_hz, 2),
             fmt_opt(r.velocity_phase_margin_deg, 2),
-            r.stable
-        );
+            r.stable.to_string(),
+        ]);
     }
+    s.push_str(t.render());
 
     // Comparison with the paper.
     let _ = writeln!(s, "\n## Against the paper (paper design)\n");
-    let _ = writeln!(
-        s,
-        "| quantity | model | paper | diff | why they differ |\n|---|---|---|---|---|"
-    );
+    let mut t = MdTable::new(&["quantity", "model", "paper", "diff", "why they differ"]);
     for c in paper::compare(paper_d) {
-        let _ = writeln!(
-            s,
-            "| {} ({}) | {} | {} | {} | {} |",
-            c.quantity,
-            c.unit,
+        t.row([
+            format!("{} ({})", c.quantity, c.unit),
             fmt_opt(c.model, 3),
-            c.paper,
+            c.paper.to_string(),
             rel(c.model, c.paper),
-            c.explanation
-        );
+            c.explanation,
+        ]);
     }
+    s.push_str(t.render());
     let _ = writeln!(s, "\n## Definitions\n");
     for d in DEFINITIONS {
         let _ = writeln!(s, "- {d}");
@@ -577,15 +589,21 @@ fn design_loops_for_user(d: &Design, k_u: f64) -> Result<(Block, Block, Block)> 
     Ok(design_loops(&dd)?)
 }
 
-/// Run `haptex design`.
-pub fn run(a: &DesignArgs) -> Result<()> {
-    let (params, source) = match &a.params {
+/// The parameter file at `path`, or Table 1 without one, with the words the reports use
+/// for where the parameters came from (`design` and `fieldtest`).
+pub(crate) fn load_params(path: Option<&Path>) -> Result<(ParamsFile, String)> {
+    Ok(match path {
         Some(p) => (ParamsFile::load(p)?, format!("file {}", p.display())),
         None => (
             ParamsFile::default(),
             "paper Table 1 (embedded default)".to_string(),
         ),
-    };
+    })
+}
+
+/// Run `haptex design`.
+pub fn run(a: &DesignArgs) -> Result<()> {
+    let (params, source) = load_params(a.params.as_deref())?;
     let (k1, k2) = if a.auto {
         (DesignKind::Auto, DesignKind::Paper)
     } else {

@@ -1,12 +1,11 @@
 //! `haptex fieldtest`: the paper's Sec. 6 experiment on the simulated device.
 
-use crate::output::Staged;
+use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
 use haptex_control::campaign::{Campaign, Claim, TransparentCheck, campaign};
 use haptex_control::design::{DesignKind, design};
-use haptex_control::fieldtest::{Profile, ProfileField, Run, RunMetrics, RunSpec};
-use haptex_control::params::ParamsFile;
+use haptex_control::fieldtest::{Profile, ProfileField, Run, RunMetrics, RunSpec, Sample};
 use haptex_device::users::population;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -117,25 +116,10 @@ fn write_csv(path: &Path, r: &Run) -> Result<()> {
 }
 
 fn fig14(path: &Path, r: &Run, title: &str) -> Result<()> {
-    let step = 5;
-    let force: Vec<(f64, f64)> = r
-        .samples
-        .iter()
-        .step_by(step)
-        .map(|s| (s.t_s, s.f_u_n))
-        .collect();
-    let des: Vec<(f64, f64)> = r
-        .samples
-        .iter()
-        .step_by(step)
-        .map(|s| (s.t_s, s.f_des_n))
-        .collect();
-    let speed: Vec<(f64, f64)> = r
-        .samples
-        .iter()
-        .step_by(step)
-        .map(|s| (s.t_s, s.v_h_mps))
-        .collect();
+    // Every fifth sample of one signal against time.
+    let signal = |y: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        r.samples.iter().step_by(5).map(|s| (s.t_s, y(s))).collect()
+    };
     xy_svg(
         path,
         title,
@@ -144,15 +128,15 @@ fn fig14(path: &Path, r: &Run, title: &str) -> Result<()> {
         &[
             Series {
                 label: "measured force on the finger (N)".into(),
-                points: force,
+                points: signal(|s| s.f_u_n),
             },
             Series {
                 label: "desired force (N)".into(),
-                points: des,
+                points: signal(|s| s.f_des_n),
             },
             Series {
                 label: "finger speed (m/s)".into(),
-                points: speed,
+                points: signal(|s| s.v_h_mps),
             },
         ],
         false,
@@ -161,13 +145,7 @@ fn fig14(path: &Path, r: &Run, title: &str) -> Result<()> {
 
 /// Run `haptex fieldtest`.
 pub fn run_cmd(a: &FieldtestArgs) -> Result<()> {
-    let (params, source) = match &a.params {
-        Some(p) => (ParamsFile::load(p)?, format!("file {}", p.display())),
-        None => (
-            ParamsFile::default(),
-            "paper Table 1 (embedded default)".to_string(),
-        ),
-    };
+    let (params, source) = crate::cmd::design::load_params(a.params.as_deref())?;
     if a.users == 0 || a.users > 100 {
         bail!(
             "--users {} is invalid: it must be between 1 and 100",
@@ -315,10 +293,21 @@ fn text(o: &Output<'_>, source: &str) -> String {
         o.sim.substeps as f64 / o.sim.dt_s,
         o.sim.force_noise_n
     );
-    let _ = writeln!(
-        s,
-        "| user | K_u (N/m) | C_u (N s/m) | M_u (kg) | F_des (N) | static error (%) | static error (N) | predicted (%) | moving mean error (N) | moving peak error (N) | resistive (N/(m/s)) | predicted | stable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
+    let mut t = MdTable::new(&[
+        "user",
+        "K_u (N/m)",
+        "C_u (N s/m)",
+        "M_u (kg)",
+        "F_des (N)",
+        "static error (%)",
+        "static error (N)",
+        "predicted (%)",
+        "moving mean error (N)",
+        "moving peak error (N)",
+        "resistive (N/(m/s))",
+        "predicted",
+        "stable",
+    ]);
     let mut last_user = None;
     let mut idx = 0;
     for m in &o.runs {
@@ -326,37 +315,30 @@ fn text(o: &Output<'_>, source: &str) -> String {
             idx += 1;
             last_user = Some(m.user);
         }
-        let _ = writeln!(
-            s,
-            "| {idx} | {:.1} | {:.3} | {:.4} | {} | {} | {:.5} | {:.3} | {:.4} | {:.4} | {:.4} | {:.4} | {} |",
-            m.user.k_u,
-            m.user.c_u,
-            m.user.m_u,
-            m.reference_n,
+        t.row([
+            idx.to_string(),
+            format!("{:.1}", m.user.k_u),
+            format!("{:.3}", m.user.c_u),
+            format!("{:.4}", m.user.m_u),
+            m.reference_n.to_string(),
             opt(m.static_error_pct, 3),
-            m.static_error_n,
-            m.static_error_predicted_pct,
-            m.moving_mean_error_n,
-            m.moving_peak_error_n,
-            m.resistive_n_per_mps,
-            m.resistive_predicted_n_per_mps,
-            m.stable
-        );
+            format!("{:.5}", m.static_error_n),
+            format!("{:.3}", m.static_error_predicted_pct),
+            format!("{:.4}", m.moving_mean_error_n),
+            format!("{:.4}", m.moving_peak_error_n),
+            format!("{:.4}", m.resistive_n_per_mps),
+            format!("{:.4}", m.resistive_predicted_n_per_mps),
+            m.stable.to_string(),
+        ]);
     }
-    let _ = writeln!(
-        s,
-        "\n## The paper's claims\n\n| claim | paper | measured here | holds |\n|---|---|---|---|"
-    );
+    s.push_str(t.render());
+    let _ = writeln!(s, "\n## The paper's claims\n");
+    let mut t = MdTable::new(&["claim", "paper", "measured here", "holds"]);
     for c in &o.claims {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} |",
-            c.claim,
-            c.paper,
-            c.measured,
-            if c.holds { "yes" } else { "no" }
-        );
+        let holds = if c.holds { "yes" } else { "no" };
+        t.row([c.claim, c.paper, c.measured.as_str(), holds]);
     }
+    s.push_str(t.render());
     let _ = writeln!(
         s,
         "\nPredicted values are the model's steady state: static error 1/(1 + K_v K_f), resistive force (K_v + C_m + C_g)/(1 + K_v K_f) per unit speed ({:.3} for a transparent device). The dynamic error grows in proportion to speed, so the paper's 10 g / 5 % figures hold only below the speed they imply.",

@@ -1,6 +1,6 @@
 //! `haptex identify`: the paper's Sec. 4 identification as a tool.
 
-use crate::output::{Staged, write_atomic};
+use crate::output::{MdTable, Staged, write_atomic};
 use crate::plot::{BodeCurve, bode_svg};
 use anyhow::{Context, Result, bail};
 use haptex_control::params::ParamsFile;
@@ -93,7 +93,17 @@ fn paper_table1() -> PaperTable1 {
     }
 }
 
-fn row(s: &mut String, name: &str, unit: &str, p: &Param, paper: Option<f64>) {
+/// The columns of the device and user tables.
+const COLUMNS: [&str; 6] = [
+    "parameter",
+    "estimate",
+    "std. error",
+    "truth",
+    "error",
+    "paper Table 1",
+];
+
+fn row(t: &mut MdTable, name: &str, unit: &str, p: &Param, paper: Option<f64>) {
     let truth = p
         .truth
         .map(|t| format!("{t:.5}"))
@@ -102,13 +112,14 @@ fn row(s: &mut String, name: &str, unit: &str, p: &Param, paper: Option<f64>) {
         .truth
         .map(|t| format!("{:+.2} %", 100.0 * (p.estimate - t) / t))
         .unwrap_or_else(|| "-".into());
-    let _ = writeln!(
-        s,
-        "| {name} ({unit}) | {:.5} | {:.5} | {truth} | {err} | {} |",
-        p.estimate,
-        p.std_error,
-        paper.map(|v| v.to_string()).unwrap_or_default()
-    );
+    t.row([
+        format!("{name} ({unit})"),
+        format!("{:.5}", p.estimate),
+        format!("{:.5}", p.std_error),
+        truth,
+        err,
+        paper.map(|v| v.to_string()).unwrap_or_default(),
+    ]);
 }
 
 fn text(id: &Identified, source: &str) -> String {
@@ -120,44 +131,31 @@ fn text(id: &Identified, source: &str) -> String {
         "Data: {source}. Fit band {}–{} Hz; {} Levenberg–Marquardt iterations; RMS log-residual {:.4}.\n",
         id.band_hz.0, id.band_hz.1, id.iterations, id.rms_residual
     );
-    let _ = writeln!(
-        s,
-        "## Device\n\n| parameter | estimate | std. error | truth | error | paper Table 1 |\n|---|---|---|---|---|---|"
-    );
-    row(&mut s, "K_t", "N/m", &id.device.k_t, Some(t1.k_t));
-    row(&mut s, "C_m", "N s/m", &id.device.c_m, Some(t1.c_m));
-    row(&mut s, "C_g", "N s/m", &id.device.c_g, Some(t1.c_g));
-    row(&mut s, "M_m", "kg", &id.device.m_m, Some(t1.m_m));
-    row(&mut s, "M_g", "kg", &id.device.m_g, Some(t1.m_g));
-    row(&mut s, "s_g (user 1)", "Hz", &id.s_g_hz, Some(t1.s_g_hz));
-    row(&mut s, "s_r (user 1)", "Hz", &id.s_r_hz, Some(t1.s_r_hz));
-    let _ = writeln!(
-        s,
-        "\n## Users\n\n| parameter | estimate | std. error | truth | error | paper Table 1 |\n|---|---|---|---|---|---|"
-    );
+    let _ = writeln!(s, "## Device\n");
+    let mut t = MdTable::new(&COLUMNS);
+    let d = &id.device;
+    row(&mut t, "K_t", "N/m", &d.k_t, Some(t1.k_t));
+    row(&mut t, "C_m", "N s/m", &d.c_m, Some(t1.c_m));
+    row(&mut t, "C_g", "N s/m", &d.c_g, Some(t1.c_g));
+    row(&mut t, "M_m", "kg", &d.m_m, Some(t1.m_m));
+    row(&mut t, "M_g", "kg", &d.m_g, Some(t1.m_g));
+    row(&mut t, "s_g (user 1)", "Hz", &id.s_g_hz, Some(t1.s_g_hz));
+    row(&mut t, "s_r (user 1)", "Hz", &id.s_r_hz, Some(t1.s_r_hz));
+    s.push_str(t.render());
+    let _ = writeln!(s, "\n## Users\n");
+    let mut t = MdTable::new(&COLUMNS);
     for (i, u) in id.users.iter().enumerate() {
-        row(
-            &mut s,
-            &format!("user {} K_u", i + 1),
-            "N/m",
-            &u.k_u,
-            (i == 0).then_some(t1.k_u_max),
-        );
-        row(
-            &mut s,
-            &format!("user {} C_u", i + 1),
-            "N s/m",
-            &u.c_u,
-            (i == 0).then_some(t1.c_u),
-        );
-        row(
-            &mut s,
-            &format!("user {} M_u", i + 1),
-            "kg",
-            &u.m_u,
-            (i == 0).then_some(t1.m_u),
-        );
+        // Table 1 describes one user: only user 1's rows carry its values.
+        for (name, unit, p, table1) in [
+            ("K_u", "N/m", &u.k_u, t1.k_u_max),
+            ("C_u", "N s/m", &u.c_u, t1.c_u),
+            ("M_u", "kg", &u.m_u, t1.m_u),
+        ] {
+            let name = format!("user {} {name}", i + 1);
+            row(&mut t, &name, unit, p, (i == 0).then_some(table1));
+        }
     }
+    s.push_str(t.render());
     let _ = writeln!(
         s,
         "\nStandard errors come from the Jacobian at the optimum (residual variance from the fit); they reflect the sensor noise only, not model error. The paper's K_u is the maximum over its users."

@@ -260,50 +260,39 @@ fn margins_match_python_control() {
             Some(dt) => Tf::discrete(nums(&c["num"]), nums(&c["den"]), dt).expect("tf"),
         };
         let m = margins(&l).expect("margins");
-        match opt(&c["gm_db"]) {
-            Some(g) => {
-                close(
-                    &format!("{name} GM"),
-                    m.gain_margin_db.expect("gm"),
-                    g,
-                    1e-7,
-                    1e-7,
-                );
-                close(
-                    &format!("{name} w_pc"),
-                    m.phase_crossover_rad_s.expect("w"),
-                    c["wcg"].as_f64().expect("wcg"),
-                    1e-7,
-                    0.0,
-                );
-            }
-            None => assert!(
-                m.gain_margin_db.is_none(),
-                "{name}: GM should be infinite, got {:?}",
-                m.gain_margin_db
+        // The gain margin at the phase crossover, the phase margin at the gain crossover.
+        for (q, key, got, w_name, w_key, got_w) in [
+            (
+                "GM",
+                "gm_db",
+                m.gain_margin_db,
+                "w_pc",
+                "wcg",
+                m.phase_crossover_rad_s,
             ),
-        }
-        match opt(&c["pm_deg"]) {
-            Some(p) => {
-                close(
-                    &format!("{name} PM"),
-                    m.phase_margin_deg.expect("pm"),
-                    p,
-                    1e-7,
-                    1e-7,
-                );
-                close(
-                    &format!("{name} w_gc"),
-                    m.gain_crossover_rad_s.expect("w"),
-                    c["wcp"].as_f64().expect("wcp"),
-                    1e-7,
-                    0.0,
-                );
-            }
-            None => assert!(
-                m.phase_margin_deg.is_none(),
-                "{name}: PM should be infinite"
+            (
+                "PM",
+                "pm_deg",
+                m.phase_margin_deg,
+                "w_gc",
+                "wcp",
+                m.gain_crossover_rad_s,
             ),
+        ] {
+            match opt(&c[key]) {
+                Some(want) => {
+                    close(&format!("{name} {q}"), got.expect(q), want, 1e-7, 1e-7);
+                    let want_w = c[w_key].as_f64().expect(w_key);
+                    close(
+                        &format!("{name} {w_name}"),
+                        got_w.expect("w"),
+                        want_w,
+                        1e-7,
+                        0.0,
+                    );
+                }
+                None => assert!(got.is_none(), "{name}: {q} should be infinite, got {got:?}"),
+            }
         }
         // Every finite crossing python-control lists is found.
         let pcs = nums(&c["all_phase_crossings"]);

@@ -24,8 +24,8 @@
 //!   droops 41.5° is found by bisection, and the bending length is half of it, against
 //!   `(B/W)^{1/3}` of that direction. Peirce's relation is elastic, so this test runs
 //!   without hysteresis: with the 2HB friction couple a cantilever loaded from flat holds
-//!   itself up (royal-target: +34 % bending length at 21²), and what it shows then depends
-//!   on how the strip was pushed over the edge.
+//!   itself up (a markedly longer bending length), and what it shows then depends on how
+//!   the strip was pushed over the edge.
 
 use crate::lsm::{Clamp, Cloth, HeldNode, LsmError, LsmParams, NodeId};
 use haptex_fabric::kes::{Curve, Recovered};

@@ -31,12 +31,7 @@ fn run() -> Vec<Vec<[u64; 3]>> {
         }])
         .expect("move");
         c.step();
-        out.push(
-            c.positions()
-                .iter()
-                .map(|p| p.map(f64::to_bits))
-                .collect(),
-        );
+        out.push(c.positions().iter().map(|p| p.map(f64::to_bits)).collect());
     }
     out
 }

@@ -15,7 +15,8 @@
 //!   the overhang. The strip is solved as a large-deflection elastica.
 //!
 //! These tests exercise the material laws (history, Jenkins slip, numerical reading of
-//! the curves); the mesh-level versions come with the large-scale model.
+//! the curves); the mesh-level versions are `haptex_cloth::meshkes`, on the large-scale
+//! model's mesh.
 
 use crate::fabric::{Fabric, KesKey};
 use crate::material::{Bending, Compression, Jenkins, Shear, Tensile};

@@ -33,7 +33,8 @@ pub const ALPHA: f64 = 0.02;
 /// parallel (G for shear, B for bending). KES-F does not measure it: the loop widths are
 /// read 8.5° (shear) and 3.5 cm⁻¹ (bending) after the reversal, where the element has long
 /// slipped, as long as its stick range `2h/k` is small against them. At 10 it is 0.2° and
-/// 0.1 cm⁻¹ for a typical woven fabric (royal-target). A larger ratio sharpens the
+/// 0.1 cm⁻¹ for a typical woven fabric (royal-target: `2h/k` from the G, 2HG, B and 2HB
+/// that `haptex fabric show royal-target` prints). A larger ratio sharpens the
 /// corners of the loop but stiffens the large-scale model's system matrix by as much.
 pub const STICK: f64 = 10.0;
 

@@ -21,10 +21,11 @@
 //! projection, `w/2 |A x − p|²`, which makes `H₀ = M/h² + Σ w AᵀA` constant: factored once
 //! (faer's sparse Cholesky, free nodes in nested-dissection order) and reused by every step.
 //! The bending matrix `Q` is left out of `H₀`: on a wave of number k it adds `B k²` against
-//! the tensile `k_t` that `H₀` counts in every direction (4 % of it for royal-target at the
-//! shortest wave of a 128² mesh, 180 against 4 100 N/m, and far less on longer waves), while
-//! its stencil, which couples nodes two lines apart, would triple the factor (128²: 1 798 554
-//! against 526 823 entries; the accuracy per iteration count is the same to three digits).
+//! the tensile `k_t` that `H₀` counts in every direction (a few per cent of it at the
+//! shortest wave of a 128² mesh for the shipped fabrics, far less on longer waves), while
+//! its stencil, which couples nodes two lines apart, would about triple the factor (the
+//! factor's entries without it are printed by `haptex cloth --bench`) for the same
+//! accuracy per iteration count.
 //! Its local–global iteration `x ← H₀⁻¹ b(x)` is a gradient step preconditioned by `H₀`;
 //! plain, it converges very slowly for a sagging cloth, because `H₀` counts the full tensile
 //! stiffness in every direction while across the cloth the true stiffness is only the small
@@ -57,21 +58,29 @@
 //! hinges (a cylinder along warp or weft bent past the stick range carries that direction's
 //! 2HB/2 more moment); its slip vector is projected on the hinge's normal after each step, so
 //! it turns with the cloth. `H₀` leaves the stick stiffness out: counting it (`2k_h` on the
-//! diagonals, `1 + ρ` on the hinges) converged more slowly, because in motion most elements
-//! slip (64², one step after five: 2.3 against 1.8 µm from the converged step after 6
-//! iterations).
+//! diagonals, `1 + ρ` on the hinges) converged more slowly in a trial, because in motion
+//! most elements slip (`haptex cloth --bench` prints the accuracy of the matrix as it is).
 //!
 //! **Damping.** The fabric's own is its hysteresis (above) and implicit Euler's numerical
-//! dissipation; the air's is a mass-proportional term `α M v` ([`Cloth::set_damping`],
+//! dissipation; the air's is a mass-proportional term `α M v` ([`LsmParams::damping`],
 //! default 0), implicit like the rest: `α m |x − xₙ|²/(2h)` per node in `Φ`, and
 //! `α M/h` in `H₀`.
 //!
 //! The static equilibrium of the same energy is solved by the same L-BFGS without the
 //! inertia term, to a tight tolerance.
 //!
-//! **Interface for the small-scale models**: external forces on nodes, positional
-//! constraints (refactoring the system), the state of a region, and a region's linearised
-//! static stiffness `ΔF = K Δu` by finite differences of static solves.
+//! **Interface for the small-scale models** (`coupling`): external forces on nodes
+//! ([`NodeId`], [`NodeForce`]), positional constraints ([`HeldNode`], refactoring the
+//! system) moved without refactoring, the forces on the held nodes, the state of a region
+//! ([`NodeState`]), and a region's linearised static stiffness `ΔF = K Δu` by finite
+//! differences of static solves.
+//!
+//! **Files.** `params` (the settings, [`LsmParams`]), `mesh` (grid, clamps, triangles and
+//! their shapes), `bending` (hinges and their calibration), `tables` (the tabulated tensile
+//! laws), `hysteresis` (loading history, Jenkins elements, their update after a step),
+//! `system` (assembly of `H₀`, nested dissection, the faer factor), `solver` (objective,
+//! gradient, L-BFGS and line search, work buffers), `kernels` (per triangle and per hinge),
+//! `coupling` (above), `error` ([`LsmError`]).
 
 // Loops over the three coordinates index several arrays at once; ranges read clearest.
 #![allow(clippy::needless_range_loop)]
@@ -151,10 +160,9 @@ pub struct Cloth {
 
 impl Cloth {
     /// A flat cloth of `n×n` nodes, side `side` m, held by `clamp`, simulated with
-    /// `params` (validated here). The construction runs in stages: the mesh
-    /// ([`mesh::build_mesh`]), the bending hinges and their calibration
-    /// ([`bending::build_hinges`]), the state, and the numbering and factorisation of the
-    /// system ([`Cloth::renumber`]).
+    /// `params` (validated here). The construction runs in stages: the mesh, the bending
+    /// hinges and their calibration, the state, and the numbering and factorisation of
+    /// the system.
     pub fn new(
         mat: &Material,
         n: usize,

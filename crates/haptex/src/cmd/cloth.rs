@@ -284,6 +284,37 @@ fn accuracy(
     Ok((s, acc))
 }
 
+/// `haptex cloth --study`: the settled sag at 32², 64² and 128².
+fn refinement_cmd(m: &Material, fabric: &str, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
+    let mut s = format!(
+        "# Mesh refinement: settled sag of {} ({}, {} m, {} s at {} ms)\n\n",
+        fabric, a.clamp, a.side, a.seconds, a.step_ms
+    );
+    let study =
+        study::refinement(m, &scene(a, 0, clamp, h), a.seconds, &[32, 64, 128]).map_err(flag)?;
+    let mut t = MdTable::new(&["grid", "nodes", "max sag (mm)", "change vs previous"]);
+    let mut prev: Option<f64> = None;
+    let mut rows = Vec::new();
+    for r in &study {
+        let (n, sag) = (r.grid, r.max_sag_m);
+        t.row([
+            format!("{n}²"),
+            format!("{}", r.nodes),
+            format!("{:.4}", sag * 1e3),
+            prev.map(|p| format!("{:+.2} %", 100.0 * (sag - p) / p))
+                .unwrap_or_default(),
+        ]);
+        rows.push(serde_json::json!({"grid": n, "nodes": r.nodes, "max_sag_m": sag}));
+        prev = Some(sag);
+    }
+    s.push_str(t.render());
+    if a.json {
+        crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
+    } else {
+        crate::output::emit(&s)
+    }
+}
+
 /// Run `haptex cloth`.
 pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     let fabric = resolve(&a.fabric)?;
@@ -303,33 +334,7 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     }
     let h = a.step_ms * 1e-3;
     if a.study {
-        let mut s = format!(
-            "# Mesh refinement: settled sag of {} ({}, {} m, {} s at {} ms)\n\n",
-            fabric.name, a.clamp, a.side, a.seconds, a.step_ms
-        );
-        let study = study::refinement(&m, &scene(a, 0, clamp, h), a.seconds, &[32, 64, 128])
-            .map_err(flag)?;
-        let mut t = MdTable::new(&["grid", "nodes", "max sag (mm)", "change vs previous"]);
-        let mut prev: Option<f64> = None;
-        let mut rows = Vec::new();
-        for r in &study {
-            let (n, sag) = (r.grid, r.max_sag_m);
-            t.row([
-                format!("{n}²"),
-                format!("{}", r.nodes),
-                format!("{:.4}", sag * 1e3),
-                prev.map(|p| format!("{:+.2} %", 100.0 * (sag - p) / p))
-                    .unwrap_or_default(),
-            ]);
-            rows.push(serde_json::json!({"grid": n, "nodes": r.nodes, "max_sag_m": sag}));
-            prev = Some(sag);
-        }
-        s.push_str(t.render());
-        return if a.json {
-            crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&rows)?))
-        } else {
-            crate::output::emit(&s)
-        };
+        return refinement_cmd(&m, &fabric.name, a, clamp, h);
     }
     if a.bench {
         return bench(&m, a, clamp, h);
@@ -362,11 +367,16 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     if a.json {
         return crate::output::emit(&format!("{json}\n"));
     }
+    crate::output::emit(&render(&fabric.name, a, &metrics))
+}
+
+/// The text report of a run.
+fn render(fabric: &str, a: &ClothArgs, metrics: &Metrics) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
         "# HAPTEX cloth (large-scale model): {} on a {} stand\n",
-        fabric.name, a.clamp
+        fabric, a.clamp
     );
     let _ = writeln!(
         s,
@@ -400,7 +410,8 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
     }
     t.row([
         "settled (sag within 1 % of final)".into(),
-        settled
+        metrics
+            .settled_s
             .map(|t| format!("{t:.2} s"))
             .unwrap_or_else(|| "not within the run".into()),
     ]);
@@ -430,5 +441,5 @@ pub fn run_cmd(a: &ClothArgs) -> Result<()> {
         s,
         "\nThe settling time is that of implicit Euler at this step (which damps the cloth's slow modes) with a fixed number of solver iterations per step; `--bench` prints how far that is from steps solved to convergence."
     );
-    crate::output::emit(&s)
+    s
 }

@@ -67,6 +67,27 @@ pub(super) fn build_hinges(mat: &Material, side: f64, mesh: &MeshParts) -> Hinge
             shape,
         });
     }
+    let (hinge_shapes, hinge_limits, bend_ratio) =
+        calibrate(mat, side, dx, rest, &hinges, &hinge_keys);
+    HingeParts {
+        hinges,
+        hinge_shapes,
+        hinge_limits,
+        bend_ratio,
+    }
+}
+
+/// The calibration of the hinges on the two cylinders of curvature `1/L` (along x: warp
+/// B and 2HB; along y: weft): the coefficient table per hinge shape scaled by its class
+/// weight, the bending thresholds per shape, and the stick ratio `ρ`.
+fn calibrate(
+    mat: &Material,
+    side: f64,
+    dx: f64,
+    rest: &[[f64; 3]],
+    hinges: &[Hinge],
+    hinge_keys: &[[f64; 5]],
+) -> (Vec<[f64; 4]>, Vec<f64>, f64) {
     let mut hinge_shapes: Vec<[f64; 4]> = hinge_keys
         .iter()
         .map(|k| [k[0] / dx, k[1] / dx, k[2] / dx, k[3] / dx])
@@ -91,7 +112,7 @@ pub(super) fn build_hinges(mat: &Material, side: f64, mesh: &MeshParts) -> Hinge
                 if dir == 0 { [u, p[1], z] } else { [p[0], u, z] }
             })
             .collect();
-        for hg in &hinges {
+        for hg in hinges {
             sigma[hg.shape as usize][dir] =
                 (2.0 * hinge_energy(hg, &hinge_shapes, &pos)).sqrt() / kappa;
         }
@@ -102,7 +123,7 @@ pub(super) fn build_hinges(mat: &Material, side: f64, mesh: &MeshParts) -> Hinge
     // value, and the mesh test then shows the error.
     let solve_classes = |x: &dyn Fn(usize, usize) -> f64, rhs: [f64; 2]| -> [f64; 3] {
         let mut m = [[0.0f64; 3]; 2];
-        for hg in &hinges {
+        for hg in hinges {
             let sh = hg.shape as usize;
             for d in 0..2 {
                 m[d][class[sh]] += x(sh, d);
@@ -152,12 +173,7 @@ pub(super) fn build_hinges(mat: &Material, side: f64, mesh: &MeshParts) -> Hinge
             }
         })
         .collect();
-    HingeParts {
-        hinges,
-        hinge_shapes,
-        hinge_limits,
-        bend_ratio,
-    }
+    (hinge_shapes, hinge_limits, bend_ratio)
 }
 
 #[cfg(test)]

@@ -224,6 +224,39 @@ impl Cloth {
         }
     }
 
+    /// Backtracking (Armijo) line search along `−work.dir` from `work.x_old`, with the
+    /// objective's rounding as the floor: at most 12 halvings of the step `t` from 1.
+    /// Returns the objective at the last point tried, `t`, and whether it was accepted.
+    fn line_search(&mut self, dynamic: bool, e_old: f64, slope: f64) -> (f64, f64, bool) {
+        let mut e = e_old;
+        let floor = self.work.floor;
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..12 {
+            let w = &mut self.work;
+            for (((&k, cur), old), dir) in self
+                .free
+                .iter()
+                .zip(w.cur.chunks_exact_mut(3))
+                .zip(w.x_old.chunks_exact(3))
+                .zip(w.dir.chunks_exact(3))
+            {
+                for d in 0..3 {
+                    cur[d] = old[d] - t * dir[d];
+                }
+                self.x[k].copy_from_slice(cur);
+            }
+            e = self.local(dynamic);
+            // Armijo, with the objective's rounding as the floor.
+            if e <= e_old + 1e-4 * t * slope + floor {
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        (e, t, accepted)
+    }
+
     /// Minimise the objective by L-BFGS whose initial Hessian is the constant
     /// projective-dynamics matrix `H₀ = M/h² + Σ w AᵀA` (Liu, Bouaziz & Kavan 2017): the
     /// first iteration is exactly a projective-dynamics local–global step, and the curvature
@@ -267,59 +300,13 @@ impl Cloth {
         let (mut head, mut count) = (self.work.head, self.work.count);
         let mut rho = self.work.rho;
         let mut alpha = [0.0f64; AA];
-        let mut slope_max: Option<(f64, f64)> = None;
         let mut change = f64::INFINITY;
         let mut it = 0;
         while it < max_iter {
             it += 1;
             let w = &mut self.work;
-            // Two-loop recursion, r = H⁻¹ ∇Φ (the step is −r), each dot product fused into
-            // the previous update's pass.
-            let slot = |s: usize| (head + AA - 1 - s) % AA;
-            if count > 0 {
-                let i = slot(0);
-                alpha[i] = rho[i] * dot32(&w.s[i], &w.grad);
-            } else {
-                w.dir.copy_from_slice(&w.grad);
-            }
-            for s in 0..count {
-                let (i, a) = (slot(s), alpha[slot(s)]);
-                let y = &w.y_hist[i];
-                // The first update reads the gradient itself (no copy pass).
-                if s == 0 {
-                    for ((d, &g), &yk) in w.dir.iter_mut().zip(&w.grad).zip(y) {
-                        *d = g - a * yk as f64;
-                    }
-                } else {
-                    for (d, &yk) in w.dir.iter_mut().zip(y) {
-                        *d -= a * yk as f64;
-                    }
-                }
-                if s + 1 < count {
-                    let j = slot(s + 1);
-                    alpha[j] = rho[j] * dot32(&w.s[j], &w.dir);
-                }
-            }
-            factor.solve3(&mut w.dir, &mut w.mem);
-            if count > 0 {
-                let oldest = slot(count - 1);
-                let mut beta = rho[oldest] * dot32(&w.y_hist[oldest], &w.dir);
-                for s in (0..count).rev() {
-                    let i = slot(s);
-                    let c = alpha[i] - beta;
-                    let sv = &w.s[i];
-                    for (d, &sk) in w.dir.iter_mut().zip(sv) {
-                        *d += c * sk as f64;
-                    }
-                    if s > 0 {
-                        let j = slot(s - 1);
-                        beta = rho[j] * dot32(&w.y_hist[j], &w.dir);
-                    } else {
-                        slope_max = Some(slope_and_max(&w.grad, &w.dir));
-                    }
-                }
-            }
-            let (mut slope, mut step_max) = match slope_max.take() {
+            let slope_max = two_loop(w, &factor, head, count, &rho, &mut alpha);
+            let (mut slope, mut step_max) = match slope_max {
                 Some(v) => v,
                 None => slope_and_max(&w.grad, &w.dir),
             };
@@ -344,31 +331,8 @@ impl Cloth {
             std::mem::swap(&mut w.x_old, &mut w.cur);
             std::mem::swap(&mut w.grad_old, &mut w.grad);
             let e_old = e;
-            let floor = w.floor;
-            let mut t = 1.0;
-            let mut accepted = false;
-            for _ in 0..12 {
-                let w = &mut self.work;
-                for (((&k, cur), old), dir) in self
-                    .free
-                    .iter()
-                    .zip(w.cur.chunks_exact_mut(3))
-                    .zip(w.x_old.chunks_exact(3))
-                    .zip(w.dir.chunks_exact(3))
-                {
-                    for d in 0..3 {
-                        cur[d] = old[d] - t * dir[d];
-                    }
-                    self.x[k].copy_from_slice(cur);
-                }
-                e = self.local(dynamic);
-                // Armijo, with the objective's rounding as the floor.
-                if e <= e_old + 1e-4 * t * slope + floor {
-                    accepted = true;
-                    break;
-                }
-                t *= 0.5;
-            }
+            let (e_new, t, accepted) = self.line_search(dynamic, e_old, slope);
+            e = e_new;
             let w = &mut self.work;
             if !accepted {
                 // Back to the last iterate; retry from H₀ alone, or stop if that was H₀.
@@ -418,6 +382,68 @@ impl Cloth {
         w.x_eval.copy_from_slice(&self.x);
         (it, change)
     }
+}
+
+/// The two-loop recursion of L-BFGS: `w.dir = H⁻¹ ∇Φ` (the step is `−w.dir`) with `H₀`'s
+/// factor as the initial inverse Hessian and the `count` curvature pairs before `head`,
+/// each dot product fused into the previous update's pass. Returns the slope and the
+/// largest entry of the direction when the pairs computed them in their last pass.
+fn two_loop(
+    w: &mut Work,
+    factor: &Factor,
+    head: usize,
+    count: usize,
+    rho: &[f64; AA],
+    alpha: &mut [f64; AA],
+) -> Option<(f64, f64)> {
+    let mut slope_max = None;
+    // Two-loop recursion, r = H⁻¹ ∇Φ (the step is −r), each dot product fused into
+    // the previous update's pass.
+    let slot = |s: usize| (head + AA - 1 - s) % AA;
+    if count > 0 {
+        let i = slot(0);
+        alpha[i] = rho[i] * dot32(&w.s[i], &w.grad);
+    } else {
+        w.dir.copy_from_slice(&w.grad);
+    }
+    for s in 0..count {
+        let (i, a) = (slot(s), alpha[slot(s)]);
+        let y = &w.y_hist[i];
+        // The first update reads the gradient itself (no copy pass).
+        if s == 0 {
+            for ((d, &g), &yk) in w.dir.iter_mut().zip(&w.grad).zip(y) {
+                *d = g - a * yk as f64;
+            }
+        } else {
+            for (d, &yk) in w.dir.iter_mut().zip(y) {
+                *d -= a * yk as f64;
+            }
+        }
+        if s + 1 < count {
+            let j = slot(s + 1);
+            alpha[j] = rho[j] * dot32(&w.s[j], &w.dir);
+        }
+    }
+    factor.solve3(&mut w.dir, &mut w.mem);
+    if count > 0 {
+        let oldest = slot(count - 1);
+        let mut beta = rho[oldest] * dot32(&w.y_hist[oldest], &w.dir);
+        for s in (0..count).rev() {
+            let i = slot(s);
+            let c = alpha[i] - beta;
+            let sv = &w.s[i];
+            for (d, &sk) in w.dir.iter_mut().zip(sv) {
+                *d += c * sk as f64;
+            }
+            if s > 0 {
+                let j = slot(s - 1);
+                beta = rho[j] * dot32(&w.y_hist[j], &w.dir);
+            } else {
+                slope_max = Some(slope_and_max(&w.grad, &w.dir));
+            }
+        }
+    }
+    slope_max
 }
 
 #[cfg(test)]

@@ -277,146 +277,180 @@ pub fn parse_fabric(
                 }
             }
             for kk in KesKey::ALL {
-                let (key, unit, shape) = (kk.as_str(), kk.unit(), kk.shape());
-                let (lo, hi) = kk.range();
-                let path = format!("params.{key}");
-                let Some(entry) = pt.get(key) else {
-                    err(&path, "missing parameter".into());
-                    continue;
-                };
-                let Some(e) = entry.as_table() else {
-                    err(&path, format!("must be an inline table (value {entry})"));
-                    continue;
-                };
-                for k in e.keys() {
-                    if ![
-                        "value",
-                        "warp",
-                        "weft",
-                        "unit",
-                        "provenance",
-                        "rule",
-                        "source",
-                    ]
-                    .contains(&k.as_str())
-                    {
-                        err(
-                            &format!("{path}.{k}"),
-                            format!("unknown key (value {})", e[k]),
-                        );
-                    }
-                }
-                match e.get("unit").and_then(|u| u.as_str()) {
-                    Some(u) if u == unit => {}
-                    Some(u) => err(
-                        &format!("{path}.unit"),
-                        format!("must be {unit:?} (value {u:?})"),
-                    ),
-                    None => err(
-                        &format!("{path}.unit"),
-                        format!("missing (must be {unit:?})"),
-                    ),
-                }
-                let prov = match e.get("provenance").and_then(|p| p.as_str()) {
-                    Some("measured") => Some(Provenance::Measured),
-                    Some("converted") => Some(Provenance::Converted),
-                    Some("estimated") => Some(Provenance::Estimated),
-                    Some(p) => {
-                        err(
-                            &format!("{path}.provenance"),
-                            format!("must be measured, converted or estimated (value {p:?})"),
-                        );
-                        None
-                    }
-                    None => {
-                        err(&format!("{path}.provenance"), "missing".into());
-                        None
-                    }
-                };
-                let rule = e.get("rule").and_then(|r| r.as_str()).map(str::to_string);
-                match (prov, &rule) {
-                    (Some(Provenance::Measured), Some(_)) => err(
-                        &format!("{path}.rule"),
-                        "not allowed for a measured value (mark it converted)".into(),
-                    ),
-                    (Some(Provenance::Converted | Provenance::Estimated), None) => err(
-                        &format!("{path}.rule"),
-                        "required for converted and estimated values".into(),
-                    ),
-                    (_, Some(r)) if r.trim().is_empty() => {
-                        err(&format!("{path}.rule"), "must not be empty".into())
-                    }
-                    _ => {}
-                }
-                let source = e.get("source").and_then(|r| r.as_str()).map(str::to_string);
-                let has_value = e.contains_key("value");
-                let has_pair = e.contains_key("warp") || e.contains_key("weft");
-                let shape_ok = match shape {
-                    Shape::Directional => {
-                        !has_value && e.contains_key("warp") && e.contains_key("weft")
-                    }
-                    Shape::Scalar => has_value && !has_pair,
-                    Shape::Surface => {
-                        has_value != has_pair
-                            && (has_value || (e.contains_key("warp") && e.contains_key("weft")))
-                    }
-                };
-                if !shape_ok {
-                    let want = match shape {
-                        Shape::Directional => "warp and weft (no value)",
-                        Shape::Scalar => "value (no warp/weft)",
-                        Shape::Surface => "either value or both warp and weft",
-                    };
-                    err(&path, format!("needs {want}"));
-                    continue;
-                }
-                let mut get = |k: &str| -> f64 {
-                    let Some(v) = e.get(k) else { return f64::NAN };
-                    match num(v) {
-                        Some(x) if x.is_finite() => {
-                            if x < lo || x > hi {
-                                err(
-                                    &format!("{path}.{k}"),
-                                    format!(
-                                        "value {x} {unit} outside the plausible range {lo}-{hi} {unit}"
-                                    ),
-                                );
-                            }
-                            x
-                        }
-                        _ => {
-                            err(
-                                &format!("{path}.{k}"),
-                                format!("must be a finite number (value {v})"),
-                            );
-                            f64::NAN
-                        }
-                    }
-                };
-                let (w, f, directional) = if has_value {
-                    let v = get("value");
-                    (v, v, false)
-                } else {
-                    (get("warp"), get("weft"), true)
-                };
-                if let Some(p) = prov {
-                    params.insert(
-                        key.to_string(),
-                        KesValue {
-                            warp: w,
-                            weft: f,
-                            directional,
-                            provenance: p,
-                            rule,
-                            source,
-                        },
-                    );
+                if let Some(v) = parse_param(kk, pt, &mut err) {
+                    params.insert(kk.as_str().to_string(), v);
                 }
             }
         }
         _ => err("params", "missing table".into()),
     }
-    // Cross-checks.
+    cross_check(&params, &mut err);
+    if !issues.is_empty() {
+        return Err(FabricError::Invalid { issues });
+    }
+    // Every key has a value here: a missing or malformed one is an issue above.
+    let mut values = Vec::with_capacity(KesKey::ALL.len());
+    for k in KesKey::ALL {
+        match params.remove(k.as_str()) {
+            Some(v) => values.push(v),
+            None => issues.push(format!("{file}: params.{k}: missing parameter")),
+        }
+    }
+    let params = match <[KesValue; 18]>::try_from(values) {
+        Ok(v) if issues.is_empty() => KesParams::new(v),
+        _ => return Err(FabricError::Invalid { issues }),
+    };
+    Ok(Fabric {
+        name,
+        kind: kind.unwrap_or(Kind::Other),
+        description,
+        citation,
+        license,
+        notes,
+        origin: origin.to_string(),
+        params,
+    })
+}
+
+/// One parameter of a file's `[params]` table, checked against its unit, shape, plausible
+/// range and provenance rules; every problem goes to `err` (key path, what is wrong).
+/// `None` when the entry is missing or unusable.
+fn parse_param(
+    kk: KesKey,
+    pt: &toml::Table,
+    err: &mut dyn FnMut(&str, String),
+) -> Option<KesValue> {
+    let (key, unit, shape) = (kk.as_str(), kk.unit(), kk.shape());
+    let (lo, hi) = kk.range();
+    let path = format!("params.{key}");
+    let Some(entry) = pt.get(key) else {
+        err(&path, "missing parameter".into());
+        return None;
+    };
+    let Some(e) = entry.as_table() else {
+        err(&path, format!("must be an inline table (value {entry})"));
+        return None;
+    };
+    for k in e.keys() {
+        if ![
+            "value",
+            "warp",
+            "weft",
+            "unit",
+            "provenance",
+            "rule",
+            "source",
+        ]
+        .contains(&k.as_str())
+        {
+            err(
+                &format!("{path}.{k}"),
+                format!("unknown key (value {})", e[k]),
+            );
+        }
+    }
+    match e.get("unit").and_then(|u| u.as_str()) {
+        Some(u) if u == unit => {}
+        Some(u) => err(
+            &format!("{path}.unit"),
+            format!("must be {unit:?} (value {u:?})"),
+        ),
+        None => err(
+            &format!("{path}.unit"),
+            format!("missing (must be {unit:?})"),
+        ),
+    }
+    let prov = match e.get("provenance").and_then(|p| p.as_str()) {
+        Some("measured") => Some(Provenance::Measured),
+        Some("converted") => Some(Provenance::Converted),
+        Some("estimated") => Some(Provenance::Estimated),
+        Some(p) => {
+            err(
+                &format!("{path}.provenance"),
+                format!("must be measured, converted or estimated (value {p:?})"),
+            );
+            None
+        }
+        None => {
+            err(&format!("{path}.provenance"), "missing".into());
+            None
+        }
+    };
+    let rule = e.get("rule").and_then(|r| r.as_str()).map(str::to_string);
+    match (prov, &rule) {
+        (Some(Provenance::Measured), Some(_)) => err(
+            &format!("{path}.rule"),
+            "not allowed for a measured value (mark it converted)".into(),
+        ),
+        (Some(Provenance::Converted | Provenance::Estimated), None) => err(
+            &format!("{path}.rule"),
+            "required for converted and estimated values".into(),
+        ),
+        (_, Some(r)) if r.trim().is_empty() => {
+            err(&format!("{path}.rule"), "must not be empty".into())
+        }
+        _ => {}
+    }
+    let source = e.get("source").and_then(|r| r.as_str()).map(str::to_string);
+    let has_value = e.contains_key("value");
+    let has_pair = e.contains_key("warp") || e.contains_key("weft");
+    let shape_ok = match shape {
+        Shape::Directional => !has_value && e.contains_key("warp") && e.contains_key("weft"),
+        Shape::Scalar => has_value && !has_pair,
+        Shape::Surface => {
+            has_value != has_pair
+                && (has_value || (e.contains_key("warp") && e.contains_key("weft")))
+        }
+    };
+    if !shape_ok {
+        let want = match shape {
+            Shape::Directional => "warp and weft (no value)",
+            Shape::Scalar => "value (no warp/weft)",
+            Shape::Surface => "either value or both warp and weft",
+        };
+        err(&path, format!("needs {want}"));
+        return None;
+    }
+    let mut get = |k: &str| -> f64 {
+        let Some(v) = e.get(k) else { return f64::NAN };
+        match num(v) {
+            Some(x) if x.is_finite() => {
+                if x < lo || x > hi {
+                    err(
+                        &format!("{path}.{k}"),
+                        format!("value {x} {unit} outside the plausible range {lo}-{hi} {unit}"),
+                    );
+                }
+                x
+            }
+            _ => {
+                err(
+                    &format!("{path}.{k}"),
+                    format!("must be a finite number (value {v})"),
+                );
+                f64::NAN
+            }
+        }
+    };
+    let (w, f, directional) = if has_value {
+        let v = get("value");
+        (v, v, false)
+    } else {
+        (get("warp"), get("weft"), true)
+    };
+    prov.map(|p| KesValue {
+        warp: w,
+        weft: f,
+        directional,
+        provenance: p,
+        rule,
+        source,
+    })
+}
+
+/// The identities between parameters a file must satisfy (T0 > TM, WT from LT and EMT,
+/// WC from LC, T0 and TM, 2HG ≤ 2HG5), each problem to `err`.
+fn cross_check(params: &BTreeMap<String, KesValue>, err: &mut dyn FnMut(&str, String)) {
     let g = |k: &str| params.get(k).map(|v: &KesValue| (v.warp, v.weft));
     if let (Some((t0, _)), Some((tm, _))) = (g("T0"), g("TM"))
         && tm >= t0
@@ -462,31 +496,6 @@ pub fn parse_fabric(
             }
         }
     }
-    if !issues.is_empty() {
-        return Err(FabricError::Invalid { issues });
-    }
-    // Every key has a value here: a missing or malformed one is an issue above.
-    let mut values = Vec::with_capacity(KesKey::ALL.len());
-    for k in KesKey::ALL {
-        match params.remove(k.as_str()) {
-            Some(v) => values.push(v),
-            None => issues.push(format!("{file}: params.{k}: missing parameter")),
-        }
-    }
-    let params = match <[KesValue; 18]>::try_from(values) {
-        Ok(v) if issues.is_empty() => KesParams::new(v),
-        _ => return Err(FabricError::Invalid { issues }),
-    };
-    Ok(Fabric {
-        name,
-        kind: kind.unwrap_or(Kind::Other),
-        description,
-        citation,
-        license,
-        notes,
-        origin: origin.to_string(),
-        params,
-    })
 }
 
 /// Load a fabric file from disk.

@@ -29,68 +29,11 @@ pub fn import_csv(
             issues: vec![format!("{file}: header: {e}")],
         })?
         .clone();
-    let mut issues = Vec::new();
-    let known = |h: &str| -> bool {
-        CSV_SCALARS.contains(&h)
-            || [
-                "kind",
-                "description",
-                "citation",
-                "license",
-                "notes",
-                "MIU",
-                "MMD",
-                "SMD",
-            ]
-            .contains(&h)
-            || KesKey::ALL.iter().any(|k| {
-                k.shape() != Shape::Scalar && (h == format!("{k}_warp") || h == format!("{k}_weft"))
-            })
-    };
-    let mut seen = std::collections::BTreeSet::new();
-    for h in headers.iter() {
-        if !known(h) {
-            issues.push(format!("{file}: header: unknown column '{h}'"));
-        }
-        if !seen.insert(h.to_string()) {
-            issues.push(format!("{file}: header: duplicate column '{h}'"));
-        }
-    }
-    let col = |h: &str| headers.iter().position(|x| x == h);
-    let mut required: Vec<String> = vec![
-        "name".into(),
-        "kind".into(),
-        "W".into(),
-        "T0".into(),
-        "TM".into(),
-        "LC".into(),
-        "WC".into(),
-        "RC".into(),
-    ];
-    for k in KesKey::ALL
-        .iter()
-        .filter(|k| k.shape() == Shape::Directional)
-    {
-        required.push(format!("{k}_warp"));
-        required.push(format!("{k}_weft"));
-    }
-    for r in &required {
-        if col(r).is_none() {
-            issues.push(format!("{file}: header: required column '{r}' missing"));
-        }
-    }
-    for s in ["MIU", "MMD", "SMD"] {
-        if col(s).is_none()
-            && (col(&format!("{s}_warp")).is_none() || col(&format!("{s}_weft")).is_none())
-        {
-            issues.push(format!(
-                "{file}: header: column '{s}' (or '{s}_warp' and '{s}_weft') missing"
-            ));
-        }
-    }
+    let mut issues = check_header(&headers, file);
     if !issues.is_empty() {
         return Err(FabricError::Invalid { issues });
     }
+    let col = |h: &str| headers.iter().position(|x| x == h);
     let mut out = Vec::new();
     let mut names = std::collections::BTreeSet::new();
     for (ri, rec) in rdr.records().enumerate() {
@@ -245,34 +188,7 @@ pub fn import_csv(
             issues.push(format!("{tag}: {}", chain(&e)));
             continue;
         }
-        for kk in KesKey::ALL {
-            let (key, unit) = (kk.as_str(), kk.unit());
-            let k = if key.starts_with(|c: char| c.is_ascii_digit()) {
-                format!("{key:?}")
-            } else {
-                key.to_string()
-            };
-            let Some(e) = params.get(key) else {
-                issues.push(format!("{tag}: {key}: no value after the estimation rules"));
-                continue;
-            };
-            let vals = if e.directional {
-                format!("warp = {:?}, weft = {:?}", e.warp, e.weft)
-            } else {
-                format!("value = {:?}", e.warp)
-            };
-            let mut extra = String::new();
-            if let Some(r) = &e.rule {
-                extra.push_str(&format!(", rule = {r:?}"));
-            }
-            if let Some(s) = &e.source {
-                extra.push_str(&format!(", source = {s:?}"));
-            }
-            t.push_str(&format!(
-                "{k} = {{ {vals}, unit = {unit:?}, provenance = {:?}{extra} }}\n",
-                e.provenance
-            ));
-        }
+        write_params(&mut t, &params, &tag, &mut issues);
         match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
             Ok(_) => out.push((name, t)),
             Err(FabricError::Invalid { issues: i }) => issues.extend(i),
@@ -283,5 +199,107 @@ pub fn import_csv(
         Ok(out)
     } else {
         Err(FabricError::Invalid { issues })
+    }
+}
+
+/// The problems of a CSV header: unknown or duplicate columns, required ones missing.
+fn check_header(headers: &csv::StringRecord, file: &str) -> Vec<String> {
+    let mut issues = Vec::new();
+    let known = |h: &str| -> bool {
+        CSV_SCALARS.contains(&h)
+            || [
+                "kind",
+                "description",
+                "citation",
+                "license",
+                "notes",
+                "MIU",
+                "MMD",
+                "SMD",
+            ]
+            .contains(&h)
+            || KesKey::ALL.iter().any(|k| {
+                k.shape() != Shape::Scalar && (h == format!("{k}_warp") || h == format!("{k}_weft"))
+            })
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    for h in headers.iter() {
+        if !known(h) {
+            issues.push(format!("{file}: header: unknown column '{h}'"));
+        }
+        if !seen.insert(h.to_string()) {
+            issues.push(format!("{file}: header: duplicate column '{h}'"));
+        }
+    }
+    let col = |h: &str| headers.iter().position(|x| x == h);
+    let mut required: Vec<String> = vec![
+        "name".into(),
+        "kind".into(),
+        "W".into(),
+        "T0".into(),
+        "TM".into(),
+        "LC".into(),
+        "WC".into(),
+        "RC".into(),
+    ];
+    for k in KesKey::ALL
+        .iter()
+        .filter(|k| k.shape() == Shape::Directional)
+    {
+        required.push(format!("{k}_warp"));
+        required.push(format!("{k}_weft"));
+    }
+    for r in &required {
+        if col(r).is_none() {
+            issues.push(format!("{file}: header: required column '{r}' missing"));
+        }
+    }
+    for s in ["MIU", "MMD", "SMD"] {
+        if col(s).is_none()
+            && (col(&format!("{s}_warp")).is_none() || col(&format!("{s}_weft")).is_none())
+        {
+            issues.push(format!(
+                "{file}: header: column '{s}' (or '{s}_warp' and '{s}_weft') missing"
+            ));
+        }
+    }
+    issues
+}
+
+/// The `[params]` lines of an imported file, in file order; a parameter with no value
+/// after the estimation rules is an issue of the row `tag`.
+fn write_params(
+    t: &mut String,
+    params: &BTreeMap<&'static str, crate::estimate::Entry>,
+    tag: &str,
+    issues: &mut Vec<String>,
+) {
+    for kk in KesKey::ALL {
+        let (key, unit) = (kk.as_str(), kk.unit());
+        let k = if key.starts_with(|c: char| c.is_ascii_digit()) {
+            format!("{key:?}")
+        } else {
+            key.to_string()
+        };
+        let Some(e) = params.get(key) else {
+            issues.push(format!("{tag}: {key}: no value after the estimation rules"));
+            continue;
+        };
+        let vals = if e.directional {
+            format!("warp = {:?}, weft = {:?}", e.warp, e.weft)
+        } else {
+            format!("value = {:?}", e.warp)
+        };
+        let mut extra = String::new();
+        if let Some(r) = &e.rule {
+            extra.push_str(&format!(", rule = {r:?}"));
+        }
+        if let Some(s) = &e.source {
+            extra.push_str(&format!(", source = {s:?}"));
+        }
+        t.push_str(&format!(
+            "{k} = {{ {vals}, unit = {unit:?}, provenance = {:?}{extra} }}\n",
+            e.provenance
+        ));
     }
 }

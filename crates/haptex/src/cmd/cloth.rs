@@ -196,25 +196,34 @@ pub fn rss_mb() -> Option<f64> {
 /// count buys (against a converged implicit-Euler trajectory).
 fn bench(m: &Material, a: &ClothArgs, clamp: Clamp, h: f64) -> Result<()> {
     let mut s = format!(
-        "# LSM step time against node count (one core, {} iterations per step)\n\n| grid | nodes | step median (ms) | p99 (ms) | µs per node | factor entries | model memory (MB) |\n|---|---|---|---|---|---|---|\n",
+        "# LSM step time against node count (one core, {} iterations per step)\n\n",
         a.iterations
     );
+    let mut t = MdTable::new(&[
+        "grid",
+        "nodes",
+        "step median (ms)",
+        "p99 (ms)",
+        "µs per node",
+        "factor entries",
+        "model memory (MB)",
+    ]);
     let mut rows = Vec::new();
     let sc = scaling(m, &scene(a, 0, clamp, h), &[16, 32, 64, 128]).map_err(flag)?;
     for r in &sc {
         let (n, st, mem) = (r.grid, r.step_ms, r.memory_mb);
-        let _ = writeln!(
-            s,
-            "| {n}² | {} | {:.3} | {:.3} | {:.2} | {} | {:.1} |",
-            r.nodes,
-            st.median,
-            st.p99,
-            1e3 * st.median / r.nodes as f64,
-            r.factor_nnz,
-            mem
-        );
+        t.row([
+            format!("{n}²"),
+            format!("{}", r.nodes),
+            format!("{:.3}", st.median),
+            format!("{:.3}", st.p99),
+            format!("{:.2}", 1e3 * st.median / r.nodes as f64),
+            format!("{}", r.factor_nnz),
+            format!("{mem:.1}"),
+        ]);
         rows.push(serde_json::json!({"grid": n, "nodes": r.nodes, "step_ms": {"median": st.median, "p99": st.p99}, "memory_mb": mem, "factor_nnz": r.factor_nnz}));
     }
+    s.push_str(t.render());
     let rss = peak_rss_mb();
     if let Some(r) = rss {
         let _ = writeln!(

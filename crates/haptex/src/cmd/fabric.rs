@@ -1,6 +1,6 @@
 //! `haptex fabric`: the fabric library and the virtual KES-F tests.
 
-use crate::output::Staged;
+use crate::output::{MdTable, Staged};
 use crate::plot::{Series, xy_svg};
 use anyhow::{Context, Result, bail};
 use haptex_fabric::fabric::{Fabric, KesKey, Library, import_csv, user_dir};
@@ -138,14 +138,16 @@ fn list(json: bool) -> Result<()> {
     if json {
         return crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&v)?));
     }
-    let mut s = String::from("| name | kind | weight (g/m²) | source |\n|---|---|---|---|\n");
+    let mut t = MdTable::new(&["name", "kind", "weight (g/m²)", "source"]);
     for l in &v {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.0} | {} |",
-            l.name, l.kind, l.weight_g_m2, l.source
-        );
+        t.row([
+            l.name.clone(),
+            l.kind.to_string(),
+            format!("{:.0}", l.weight_g_m2),
+            l.source.clone(),
+        ]);
     }
+    let mut s = t.render().to_string();
     let _ = writeln!(
         s,
         "\n{} fabrics ({} shipped; user folder: {}).",
@@ -296,19 +298,17 @@ fn test(name: &str, json: bool, out: Option<&PathBuf>, mesh: bool, mesh_grid: us
     if json {
         return crate::output::emit(&format!("{}\n", serde_json::to_string_pretty(&r.params)?));
     }
-    let mut s = format!(
-        "# Virtual KES-F tests: {}\n\n| parameter | measured | recovered | error |\n|---|---|---|---|\n",
-        f.name
-    );
+    let mut s = format!("# Virtual KES-F tests: {}\n\n", f.name);
+    let mut t = MdTable::new(&["parameter", "measured", "recovered", "error"]);
     for (k, v) in &r.params {
-        let _ = writeln!(
-            s,
-            "| {k} | {:.4} | {:.4} | {:+.2} % |",
-            v.measured,
-            v.recovered,
-            100.0 * v.rel_err
-        );
+        t.row([
+            k.clone(),
+            format!("{:.4}", v.measured),
+            format!("{:.4}", v.recovered),
+            format!("{:+.2} %", 100.0 * v.rel_err),
+        ]);
     }
+    s.push_str(t.render());
     let worst = r
         .params
         .values()

@@ -52,8 +52,11 @@ pub enum MeshKesError {
         source: LsmError,
     },
     /// The cantilever mesh has no tip node (too small a grid).
-    #[error("no tip node")]
-    NoTip,
+    #[error("no tip node on a {n}×{n} cantilever mesh")]
+    NoTip {
+        /// Nodes per side.
+        n: usize,
+    },
     /// The bisection of the Peirce cantilever has no bracket.
     #[error("the droop does not cross 41.5° between overhangs {lo} and {hi} m")]
     NoCrossing {
@@ -321,7 +324,7 @@ pub fn droop(m: &Material, l: f64, n: usize) -> Result<f64, MeshKesError> {
         .collect();
     c.set_constraints(&second)?;
     c.solve_static(1e-7 * l, 200_000)?;
-    let tip = c.node(n - 1, n / 2).ok_or(MeshKesError::NoTip)?;
+    let tip = c.node(n - 1, n / 2).ok_or(MeshKesError::NoTip { n })?;
     let p = c.positions()[tip.index()];
     Ok((-p[2]).atan2(p[0] - dx))
 }

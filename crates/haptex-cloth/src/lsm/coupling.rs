@@ -187,8 +187,11 @@ impl Cloth {
     pub fn region_stiffness(&self, nodes: &[NodeId], df: f64) -> Result<[[f64; 3]; 3], LsmError> {
         let nodes: Vec<usize> = nodes.iter().map(|k| k.index()).collect();
         let nodes = &nodes[..];
-        if nodes.is_empty() || nodes.iter().any(|&k| k >= self.x.len() || self.fixed[k]) {
-            return Err(LsmError::Region);
+        if nodes.is_empty() {
+            return Err(LsmError::Region { node: None });
+        }
+        if let Some(&k) = nodes.iter().find(|&&k| k >= self.x.len() || self.fixed[k]) {
+            return Err(LsmError::Region { node: Some(k) });
         }
         let mean = |c: &Cloth| {
             let mut m = [0.0; 3];

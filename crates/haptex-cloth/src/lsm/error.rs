@@ -97,8 +97,14 @@ pub enum LsmError {
         node: usize,
     },
     /// A region for the stiffness is empty or holds a fixed or missing node.
-    #[error("the region must be non-empty free nodes")]
-    Region,
+    #[error("the region must be non-empty free nodes ({})", match node {
+        Some(k) => format!("node {k} is held or not in the cloth"),
+        None => "it is empty".to_string(),
+    })]
+    Region {
+        /// The first held or missing node, `None` for an empty region.
+        node: Option<usize>,
+    },
     /// The region's compliance cannot be inverted.
     #[error("the region's compliance is singular")]
     SingularCompliance,

@@ -134,99 +134,11 @@ pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<
             })
     };
     let (f_max, p_max) = (rules.f_max_gf_per_cm, rules.p_max_gf_per_cm2);
-    let key = |k: &str| -> &'static str {
-        crate::key::KesKey::parse(k).map_or("?", crate::key::KesKey::as_str)
-    };
-    // Tensile, per direction: WT = LT · 500 · (EMT/100) / 2, solved for the one missing.
     let tensile = |p: &mut BTreeMap<&'static str, Entry>, forced: Option<&'static str>| {
-        let trio = ["LT", "WT", "EMT"];
-        let missing: Vec<&str> = trio
-            .iter()
-            .copied()
-            .filter(|k| !p.contains_key(k))
-            .collect();
-        let [m] = missing[..] else { return };
-        let others: Vec<&str> = trio.iter().copied().filter(|k| *k != m).collect();
-        let prov = forced.unwrap_or(if others.iter().all(|k| p[k].firm()) {
-            "converted"
-        } else {
-            "estimated"
-        });
-        let solve = |d: fn(&Entry) -> f64| {
-            let g = |k: &str| p.get(k).map(d).unwrap_or(f64::NAN);
-            rnd(match m {
-                "WT" => g("LT") * f_max * (g("EMT") / 100.0) / 2.0,
-                "LT" => g("WT") / (f_max * (g("EMT") / 100.0) / 2.0),
-                _ => 100.0 * 2.0 * g("WT") / (g("LT") * f_max),
-            })
-        };
-        let (w, f) = (solve(|e| e.warp), solve(|e| e.weft));
-        let rule = match m {
-            "WT" => "WT = LT x 500 gf/cm x (EMT/100) / 2 (definition of LT)",
-            "LT" => "LT = WT / (500 gf/cm x (EMT/100) / 2) (definition of LT)",
-            _ => "EMT = 100 x 2 x WT / (LT x 500 gf/cm) (definition of LT)",
-        };
-        p.insert(
-            key(m),
-            Entry::pair(
-                w,
-                f,
-                prov,
-                format!("{rule} on the {} of this file", others.join(", ")),
-            ),
-        );
+        tensile_identity(p, forced, f_max)
     };
-    // Compression: WC = LC · 50 · (T0 − TM)[cm] / 2, solved for the one missing.
-    let compression = |p: &mut BTreeMap<&'static str, Entry>,
-                       forced: Option<&'static str>|
-     -> Result<(), EstimateError> {
-        let quad = ["T0", "TM", "LC", "WC"];
-        let missing: Vec<&str> = quad
-            .iter()
-            .copied()
-            .filter(|k| !p.contains_key(k))
-            .collect();
-        let [m] = missing[..] else { return Ok(()) };
-        let others: Vec<&str> = quad.iter().copied().filter(|k| *k != m).collect();
-        let prov = forced.unwrap_or(if others.iter().all(|k| p[k].firm()) {
-            "converted"
-        } else {
-            "estimated"
-        });
-        let g = |k: &str| p.get(k).map_or(f64::NAN, |e| e.warp);
-        let (v, rule) = match m {
-            "TM" => (
-                g("T0") - 10.0 * 2.0 * g("WC") / (g("LC") * p_max),
-                "TM = T0 - 2 x WC / (LC x 50 gf/cm2), in cm x 10 -> mm (definition of LC)",
-            ),
-            "T0" => (
-                g("TM") + 10.0 * 2.0 * g("WC") / (g("LC") * p_max),
-                "T0 = TM + 2 x WC / (LC x 50 gf/cm2), in cm x 10 -> mm (definition of LC)",
-            ),
-            "WC" => (
-                g("LC") * p_max * (g("T0") - g("TM")) / 10.0 / 2.0,
-                "WC = LC x 50 gf/cm2 x (T0 - TM)/10 cm / 2 (definition of LC)",
-            ),
-            _ => (
-                g("WC") / (p_max * (g("T0") - g("TM")) / 10.0 / 2.0),
-                "LC = WC / (50 gf/cm2 x (T0 - TM)/10 cm / 2) (definition of LC)",
-            ),
-        };
-        if v.is_nan() || v <= 0.0 {
-            return Err(EstimateError::NonPositive {
-                key: key(m),
-                value: v,
-            });
-        }
-        p.insert(
-            key(m),
-            Entry::scalar(
-                rnd(v),
-                prov,
-                format!("{rule} on the {} of this file", others.join(", ")),
-            ),
-        );
-        Ok(())
+    let compression = |p: &mut BTreeMap<&'static str, Entry>, forced: Option<&'static str>| {
+        compression_identity(p, forced, p_max)
     };
     // 1. Identities on the CSV's values.
     tensile(p, None);
@@ -301,6 +213,112 @@ pub(crate) fn fill(p: &mut BTreeMap<&'static str, Entry>, kind: &str) -> Result<
             p.insert(key(k), Entry::pair(v, v, "estimated", why + same));
         }
     }
+    Ok(())
+}
+
+/// The parameter of a name (`"?"` for none: every name here is a literal key).
+fn key(k: &str) -> &'static str {
+    crate::key::KesKey::parse(k).map_or("?", crate::key::KesKey::as_str)
+}
+
+/// Tensile, per direction: WT = LT · 500 · (EMT/100) / 2, solved for the one missing. Converted when the
+/// other two are measured or converted, else estimated (or `forced`).
+fn tensile_identity(
+    p: &mut BTreeMap<&'static str, Entry>,
+    forced: Option<&'static str>,
+    f_max: f64,
+) {
+    let trio = ["LT", "WT", "EMT"];
+    let missing: Vec<&str> = trio
+        .iter()
+        .copied()
+        .filter(|k| !p.contains_key(k))
+        .collect();
+    let [m] = missing[..] else { return };
+    let others: Vec<&str> = trio.iter().copied().filter(|k| *k != m).collect();
+    let prov = forced.unwrap_or(if others.iter().all(|k| p[k].firm()) {
+        "converted"
+    } else {
+        "estimated"
+    });
+    let solve = |d: fn(&Entry) -> f64| {
+        let g = |k: &str| p.get(k).map(d).unwrap_or(f64::NAN);
+        rnd(match m {
+            "WT" => g("LT") * f_max * (g("EMT") / 100.0) / 2.0,
+            "LT" => g("WT") / (f_max * (g("EMT") / 100.0) / 2.0),
+            _ => 100.0 * 2.0 * g("WT") / (g("LT") * f_max),
+        })
+    };
+    let (w, f) = (solve(|e| e.warp), solve(|e| e.weft));
+    let rule = match m {
+        "WT" => "WT = LT x 500 gf/cm x (EMT/100) / 2 (definition of LT)",
+        "LT" => "LT = WT / (500 gf/cm x (EMT/100) / 2) (definition of LT)",
+        _ => "EMT = 100 x 2 x WT / (LT x 500 gf/cm) (definition of LT)",
+    };
+    p.insert(
+        key(m),
+        Entry::pair(
+            w,
+            f,
+            prov,
+            format!("{rule} on the {} of this file", others.join(", ")),
+        ),
+    );
+}
+
+/// Compression: WC = LC · 50 · (T0 − TM)[cm] / 2, solved for the one missing. Converted when
+/// the other three are measured or converted, else estimated (or `forced`).
+fn compression_identity(
+    p: &mut BTreeMap<&'static str, Entry>,
+    forced: Option<&'static str>,
+    p_max: f64,
+) -> Result<(), EstimateError> {
+    let quad = ["T0", "TM", "LC", "WC"];
+    let missing: Vec<&str> = quad
+        .iter()
+        .copied()
+        .filter(|k| !p.contains_key(k))
+        .collect();
+    let [m] = missing[..] else { return Ok(()) };
+    let others: Vec<&str> = quad.iter().copied().filter(|k| *k != m).collect();
+    let prov = forced.unwrap_or(if others.iter().all(|k| p[k].firm()) {
+        "converted"
+    } else {
+        "estimated"
+    });
+    let g = |k: &str| p.get(k).map_or(f64::NAN, |e| e.warp);
+    let (v, rule) = match m {
+        "TM" => (
+            g("T0") - 10.0 * 2.0 * g("WC") / (g("LC") * p_max),
+            "TM = T0 - 2 x WC / (LC x 50 gf/cm2), in cm x 10 -> mm (definition of LC)",
+        ),
+        "T0" => (
+            g("TM") + 10.0 * 2.0 * g("WC") / (g("LC") * p_max),
+            "T0 = TM + 2 x WC / (LC x 50 gf/cm2), in cm x 10 -> mm (definition of LC)",
+        ),
+        "WC" => (
+            g("LC") * p_max * (g("T0") - g("TM")) / 10.0 / 2.0,
+            "WC = LC x 50 gf/cm2 x (T0 - TM)/10 cm / 2 (definition of LC)",
+        ),
+        _ => (
+            g("WC") / (p_max * (g("T0") - g("TM")) / 10.0 / 2.0),
+            "LC = WC / (50 gf/cm2 x (T0 - TM)/10 cm / 2) (definition of LC)",
+        ),
+    };
+    if v.is_nan() || v <= 0.0 {
+        return Err(EstimateError::NonPositive {
+            key: key(m),
+            value: v,
+        });
+    }
+    p.insert(
+        key(m),
+        Entry::scalar(
+            rnd(v),
+            prov,
+            format!("{rule} on the {} of this file", others.join(", ")),
+        ),
+    );
     Ok(())
 }
 

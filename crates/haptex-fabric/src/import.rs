@@ -102,75 +102,7 @@ pub fn import_csv(
         }
         t.push_str("\n[params]\n");
         let src = format!("{file}, row {row}");
-        let mut bad = false;
-        // The cell of a column: None when empty, an issue when not a number.
-        let mut number = |h: &str, issues: &mut Vec<String>| -> Option<f64> {
-            let c = cell(h);
-            if c.is_empty() {
-                return None;
-            }
-            match c.parse::<f64>() {
-                Ok(x) if x.is_finite() => Some(x),
-                _ => {
-                    issues.push(format!("{tag}: column '{h}': not a number (value {c:?})"));
-                    bad = true;
-                    None
-                }
-            }
-        };
-        let mut params: BTreeMap<&'static str, crate::estimate::Entry> = BTreeMap::new();
-        let mut empty = Vec::new();
-        for kk in KesKey::ALL {
-            let (key, shape) = (kk.as_str(), kk.shape());
-            let split =
-                shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
-            let measured = |w: f64, f: f64| crate::estimate::Entry {
-                warp: w,
-                weft: f,
-                directional: split,
-                provenance: "measured",
-                rule: None,
-                source: Some(src.clone()),
-            };
-            if split {
-                let (cw, cf) = (format!("{key}_warp"), format!("{key}_weft"));
-                match (number(&cw, &mut issues), number(&cf, &mut issues)) {
-                    (Some(w), Some(f)) => {
-                        params.insert(key, measured(w, f));
-                    }
-                    (None, None) => empty.extend([cw, cf]),
-                    (one_w, one_f) => {
-                        // Half of a pair (estimation rule 0).
-                        let (have, miss, v) = match (one_w, one_f) {
-                            (Some(v), _) => (&cw, &cf, v),
-                            (_, Some(v)) => (&cf, &cw, v),
-                            _ => unreachable!("one of the pair is given"),
-                        };
-                        if estimate {
-                            params.insert(
-                                key,
-                                crate::estimate::Entry {
-                                    provenance: "estimated",
-                                    rule: Some(format!(
-                                        "{have} measured ({v:?}); {miss} missing in the CSV, taken equal to it"
-                                    )),
-                                    ..measured(v, v)
-                                },
-                            );
-                        } else {
-                            empty.push(miss.clone());
-                        }
-                    }
-                }
-            } else {
-                match number(key, &mut issues) {
-                    Some(v) => {
-                        params.insert(key, measured(v, v));
-                    }
-                    None => empty.push(key.to_string()),
-                }
-            }
-        }
+        let (mut params, empty, bad) = read_cells(&cell, &col, &tag, &src, estimate, &mut issues);
         if !estimate && !empty.is_empty() {
             for h in &empty {
                 if cell(h).is_empty() {
@@ -302,4 +234,91 @@ fn write_params(
             e.provenance
         ));
     }
+}
+
+/// The values a row's cells give, by parameter (a pair with one half empty filled from
+/// the other with `estimate`, by estimation rule 0), the empty columns, and whether a
+/// cell is not a number (each such cell an issue of the row `tag`).
+#[allow(clippy::type_complexity)]
+fn read_cells(
+    cell: &dyn Fn(&str) -> String,
+    col: &dyn Fn(&str) -> Option<usize>,
+    tag: &str,
+    src: &str,
+    estimate: bool,
+    issues: &mut Vec<String>,
+) -> (
+    BTreeMap<&'static str, crate::estimate::Entry>,
+    Vec<String>,
+    bool,
+) {
+    let mut bad = false;
+    // The cell of a column: None when empty, an issue when not a number.
+    let mut number = |h: &str, issues: &mut Vec<String>| -> Option<f64> {
+        let c = cell(h);
+        if c.is_empty() {
+            return None;
+        }
+        match c.parse::<f64>() {
+            Ok(x) if x.is_finite() => Some(x),
+            _ => {
+                issues.push(format!("{tag}: column '{h}': not a number (value {c:?})"));
+                bad = true;
+                None
+            }
+        }
+    };
+    let mut params: BTreeMap<&'static str, crate::estimate::Entry> = BTreeMap::new();
+    let mut empty = Vec::new();
+    for kk in KesKey::ALL {
+        let (key, shape) = (kk.as_str(), kk.shape());
+        let split = shape == Shape::Directional || (shape == Shape::Surface && col(key).is_none());
+        let measured = |w: f64, f: f64| crate::estimate::Entry {
+            warp: w,
+            weft: f,
+            directional: split,
+            provenance: "measured",
+            rule: None,
+            source: Some(src.to_string()),
+        };
+        if split {
+            let (cw, cf) = (format!("{key}_warp"), format!("{key}_weft"));
+            match (number(&cw, issues), number(&cf, issues)) {
+                (Some(w), Some(f)) => {
+                    params.insert(key, measured(w, f));
+                }
+                (None, None) => empty.extend([cw, cf]),
+                (one_w, one_f) => {
+                    // Half of a pair (estimation rule 0).
+                    let (have, miss, v) = match (one_w, one_f) {
+                        (Some(v), _) => (&cw, &cf, v),
+                        (_, Some(v)) => (&cf, &cw, v),
+                        _ => unreachable!("one of the pair is given"),
+                    };
+                    if estimate {
+                        params.insert(
+                            key,
+                            crate::estimate::Entry {
+                                provenance: "estimated",
+                                rule: Some(format!(
+                                    "{have} measured ({v:?}); {miss} missing in the CSV, taken equal to it"
+                                )),
+                                ..measured(v, v)
+                            },
+                        );
+                    } else {
+                        empty.push(miss.clone());
+                    }
+                }
+            }
+        } else {
+            match number(key, issues) {
+                Some(v) => {
+                    params.insert(key, measured(v, v));
+                }
+                None => empty.push(key.to_string()),
+            }
+        }
+    }
+    (params, empty, bad)
 }

@@ -19,6 +19,20 @@
 //!   iteration count (`--bench`).
 //!
 //! The fabrics and their material laws come from [`haptex_fabric`].
+//!
+//! ```
+//! use haptex_cloth::lsm::{Clamp, Cloth, LsmParams};
+//! use haptex_fabric::{Library, Material};
+//! let fabric = Library::embedded()?.get("royal-target")?;
+//! let mat = Material::from_fabric(&fabric);
+//! // A 20 cm square of 16×16 nodes held on two edges, 40 ms steps (25 Hz).
+//! let mut cloth = Cloth::new(&mat, 16, 0.2, Clamp::TwoEdges, LsmParams::default())?;
+//! for _ in 0..25 {
+//!     cloth.step();
+//! }
+//! assert!(cloth.max_sag() > 1e-3 && cloth.max_sag() < 0.02);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 

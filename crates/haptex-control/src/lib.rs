@@ -22,6 +22,20 @@
 //!   paper's claims (`haptex fieldtest`).
 //! - [`params`]: the TOML parameter file (`--params`, `--write-params`).
 //! - [`paper`]: the paper's published values, for comparison.
+//!
+//! ```
+//! use haptex_control::design::{DesignKind, DesignOptions, design};
+//! use haptex_device::{DeviceParams, HumanParams};
+//! // The paper's design from Table 1: K_v = M_tot · 2π s_p, with s_p where the
+//! // Chebyshev I filter (order 3, 1 dB, 59.6 Hz) lags by 60° (27.86 Hz).
+//! let d = design(&DeviceParams::TABLE1, &HumanParams::TABLE1, &DesignOptions::default(),
+//!     DesignKind::Paper)?;
+//! let m_tot = 0.062 + 0.450 + 0.050;
+//! let v = &d.velocity_loop;
+//! assert!((v.k_v - m_tot * 2.0 * std::f64::consts::PI * v.s_p_hz).abs() < 1e-9);
+//! assert!((v.s_p_hz - 27.86).abs() < 0.01);
+//! # Ok::<(), haptex_control::design::DesignError>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod campaign;

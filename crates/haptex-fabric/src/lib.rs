@@ -15,6 +15,17 @@
 //! - [`kes`]: virtual KES-F tests (KES-FB1 tensile and shear, KES-FB2 bending, KES-FB3
 //!   compression) that read the parameters back from the simulated curves, and the Peirce
 //!   cantilever as an elastica (`haptex fabric test NAME`).
+//!
+//! ```
+//! use haptex_fabric::{KesKey, Library, Material};
+//! let lib = Library::embedded()?;
+//! let denim = lib.get("kumari2016-denim-a")?;
+//! // Every value carries its provenance; the material laws are built from them in SI.
+//! assert!(denim.value(KesKey::T0) > denim.value(KesKey::Tm));
+//! let m = Material::from_fabric(&denim);
+//! assert!(m.compression.pressure(denim.value(KesKey::Tm) * 1e-3, true) > 0.0);
+//! # Ok::<(), haptex_fabric::FabricError>(())
+//! ```
 
 #![warn(missing_docs)]
 

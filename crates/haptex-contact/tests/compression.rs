@@ -1,0 +1,116 @@
+//! Press on the cloth lying on the stand: the pressure–thickness relation under the pad
+//! follows the fabric's KES-F compression curve. Oracles: T0, TM, LC, WC as written in
+//! the fabric files (read here through haptex-fabric, independent of this crate).
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use haptex_contact::{ContactInput, FingertipParams};
+use haptex_fabric::KesKey;
+use haptex_fabric::units::{gf_cm_per_cm2_to_j_per_m2, gf_per_cm2_to_pa};
+
+/// Thickness where the recorded (pressure, thickness) curve crosses pressure `p`.
+fn thickness_at(curve: &[(f64, f64)], p: f64) -> f64 {
+    for w in curve.windows(2) {
+        if w[0].0 <= p && w[1].0 >= p && w[1].0 > w[0].0 {
+            let s = (p - w[0].0) / (w[1].0 - w[0].0);
+            return w[0].1 + s * (w[1].1 - w[0].1);
+        }
+    }
+    f64::NAN
+}
+
+/// `∫ P dt` over the part of the curve between thicknesses `t_hi` and `t_lo` (trapezoids,
+/// the end segments cut at the bounds), J/m².
+fn work(curve: &[(f64, f64)], t_hi: f64, t_lo: f64) -> f64 {
+    let mut w = 0.0;
+    for s in curve.windows(2) {
+        let ((p0, t0), (p1, t1)) = (s[0], s[1]);
+        let (a, b) = (t0.min(t_hi), t1.max(t_lo));
+        if a <= b {
+            continue;
+        }
+        let lerp = |t: f64| p0 + (p1 - p0) * (t0 - t) / (t0 - t1);
+        w += 0.5 * (lerp(a) + lerp(b)) * (a - b);
+    }
+    w
+}
+
+#[test]
+fn press_on_the_stand_reads_back_the_kes_f_compression() {
+    let mut report = String::new();
+    for name in [
+        "kumari2016-denim-a",
+        "kumari2016-denim-b",
+        "11oz-black-denim",
+        "royal-target",
+    ] {
+        let f = common::fabric(name);
+        let mut ft = common::fingertip(name, FingertipParams::default());
+        let depth = ft.pad().params().depth_m;
+        // Lower the bone from 0.2 mm above first touch until past 60 gf/cm², slowly.
+        let t_free = ft.stand().layer().t_free;
+        let mut curve = Vec::new();
+        let n = 40_000;
+        for k in 0..n {
+            let z = depth + t_free + 0.2e-3 - 2.0e-3 * k as f64 / n as f64;
+            let o = ft
+                .tick(&ContactInput {
+                    t_s: k as f64 * 1e-3,
+                    dt_s: 1e-3,
+                    bone: [0.0, 0.0, z],
+                    normal: common::DOWN,
+                })
+                .unwrap();
+            if o.in_contact {
+                assert!(o.residual_m <= 1e-12, "{name}: residual {}", o.residual_m);
+                // Through the series balance, not the layer's own output: the pressure is
+                // the pad's force over its area, the thickness the pad apex's height plus
+                // the pad's indentation.
+                let p = o.normal_n / o.area_m2;
+                let t = (z - depth) + o.indentation_m;
+                assert!(
+                    (t - o.thickness_m).abs() < 1e-9,
+                    "{name}: {t} vs {}",
+                    o.thickness_m
+                );
+                curve.push((p, t));
+            }
+            if o.mean_pressure_pa > gf_per_cm2_to_pa(60.0) {
+                break;
+            }
+        }
+        let (p0, pm) = (gf_per_cm2_to_pa(0.5), gf_per_cm2_to_pa(50.0));
+        let t0 = thickness_at(&curve, p0);
+        let tm = thickness_at(&curve, pm);
+        let wc = work(&curve, t0, tm) / gf_cm_per_cm2_to_j_per_m2(1.0);
+        let lc = wc / (50.0 * (t0 - tm) * 1e2 / 2.0); // gf/cm² × cm / 2
+        let file = |k: KesKey| f.value(k);
+        let err = |sim: f64, file: f64| (sim / file - 1.0).abs();
+        let e = [
+            err(t0 * 1e3, file(KesKey::T0)),
+            err(tm * 1e3, file(KesKey::Tm)),
+            err(lc, file(KesKey::Lc)),
+            err(wc, file(KesKey::Wc)),
+        ];
+        report.push_str(&format!(
+            "{name}: T0 {:.4} mm ({:.3} %), TM {:.4} mm ({:.3} %), LC {:.4} ({:.3} %), WC {:.4} ({:.3} %)\n",
+            t0 * 1e3,
+            100.0 * e[0],
+            tm * 1e3,
+            100.0 * e[1],
+            lc,
+            100.0 * e[2],
+            wc,
+            100.0 * e[3]
+        ));
+        for (what, e) in ["T0", "TM", "LC", "WC"].iter().zip(e) {
+            assert!(
+                e < 0.05,
+                "{name}: {what} off by {:.2} %\n{report}",
+                100.0 * e
+            );
+        }
+    }
+    println!("{report}");
+}

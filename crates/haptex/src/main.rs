@@ -1,4 +1,8 @@
 //! `haptex` — command-line tools of the HAPTEX virtual-textile system.
+//!
+//! The doc comments of the argument structs are clap's help texts, written for a terminal
+//! (`[device]` is a TOML table there, not a link).
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod cmd;
 mod output;

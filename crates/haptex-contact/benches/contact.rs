@@ -34,7 +34,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("fingertip_tick_press_rub", |b| {
         b.iter(|| {
             k += 1;
-            if k % 100_000 == 0 {
+            if k.is_multiple_of(100_000) {
                 ft.clear_events();
             }
             black_box(ft.tick(black_box(&input(k))))
@@ -52,7 +52,7 @@ fn percentiles() {
         let o = ft.tick(black_box(&u));
         ns.push(t0.elapsed().as_nanos() as f64);
         black_box(o).ok();
-        if k % 100_000 == 0 {
+        if k.is_multiple_of(100_000) {
             ft.clear_events();
         }
     }

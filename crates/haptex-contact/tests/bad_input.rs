@@ -89,7 +89,7 @@ fn bad_inputs_are_rejected_without_panic_or_state_change() {
     for k in 0..300 {
         let oa = a.tick(&good(k)).unwrap();
         // Every so often, a bad input into `a` only.
-        if k % 30 == 0 {
+        if k.is_multiple_of(30) {
             let (u, msg) = &bads[(k / 30) % bads.len()];
             let e = a.tick(u).unwrap_err();
             assert!(e.to_string().contains(msg), "{e} lacks {msg:?}");

@@ -7,8 +7,8 @@
 //! 2. the pad apex height `z_a = bone_z + d·n_z` (pad depth `d`, normal `n`);
 //! 3. the series balance of [`crate::stand`] gives the normal force `N`, indentation,
 //!    thickness, area, mean pressure and the pressure map;
-//! 4. the friction block of [`crate::friction`] at the bone's tangential position
-//!    `(x, y)` with `N` gives the tangential force and the stick/slip state.
+//! 4. the friction block of [`crate::friction`] at the apex's position `(x, y)` in the
+//!    stand's plane with `N` gives the tangential force and the stick/slip state.
 //!
 //! The cloth is assumed fixed on the stand (it does not slide over the stand; the
 //! cloth–stand friction is taken as higher than the skin–cloth friction: **assumption**).
@@ -190,12 +190,20 @@ impl Fingertip {
     /// One tick. Allocates nothing; on an error the state is unchanged.
     pub fn tick(&mut self, u: &ContactInput) -> Result<ContactOutput, ContactError> {
         Self::check(u)?;
-        let z_apex = u.bone[2] + self.pad.params().depth_m * u.normal[2];
+        // The undeformed pad apex, bone + d·n: its height sets the press, its position in
+        // the stand's plane the friction's tangential coordinate.
+        let d = self.pad.params().depth_m;
+        let apex = [
+            u.bone[0] + d * u.normal[0],
+            u.bone[1] + d * u.normal[1],
+            u.bone[2] + d * u.normal[2],
+        ];
+        let z_apex = apex[2];
         let b = self.stand.press(&self.pad, z_apex);
         let fr = self.friction.tick(&FrictionInput {
             t_s: u.t_s,
             dt_s: u.dt_s,
-            x: [u.bone[0], u.bone[1]],
+            x: [apex[0], apex[1]],
             normal_n: b.force_n,
         });
         Ok(ContactOutput {

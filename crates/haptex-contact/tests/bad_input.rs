@@ -117,3 +117,31 @@ fn a_deep_press_is_clamped_at_the_fabric_floor() {
     let floor = ft.stand().layer().t_min;
     assert!(o.thickness_m >= floor);
 }
+
+#[test]
+fn a_tilted_pad_presses_at_its_apex() {
+    // 30° tilt about y: the apex bone + d·n must be at the same height as for a straight
+    // press, so the normal force is the same; the apex moves by d·sin 30° in x.
+    let p = FingertipParams::default();
+    let d = p.pad.depth_m;
+    let (s, c) = (0.5f64, 0.75f64.sqrt());
+    let z_apex = 0.3e-3;
+    let mut straight = common::fingertip("royal-target", p);
+    let mut tilted = common::fingertip("royal-target", p);
+    let a = straight
+        .tick(&ContactInput {
+            bone: [0.0, 0.0, z_apex + d],
+            ..good(0)
+        })
+        .unwrap();
+    let b = tilted
+        .tick(&ContactInput {
+            bone: [-d * s, 0.0, z_apex + d * c],
+            normal: [s, 0.0, -c],
+            ..good(0)
+        })
+        .unwrap();
+    assert!(a.normal_n > 0.0);
+    assert!((a.normal_n - b.normal_n).abs() <= 1e-9 * a.normal_n);
+    assert!(tilted.friction().proxy()[0].abs() < 1e-15);
+}

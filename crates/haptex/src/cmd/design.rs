@@ -72,27 +72,48 @@ fn rel(model: Option<f64>, paper: f64) -> String {
     }
 }
 
+/// "paper" or "auto".
+fn kind_word(d: &Design) -> &'static str {
+    match d.kind {
+        DesignKind::Paper => "paper",
+        DesignKind::Auto => "auto",
+    }
+}
+
 /// The Markdown report (also printed on stdout).
 pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> String {
-    let mut s = String::new();
     let (paper_d, auto_d) = match primary.kind {
         DesignKind::Paper => (primary, other),
         DesignKind::Auto => (other, primary),
     };
-    let v = &primary.velocity_loop;
-    let f = &primary.force_loop;
-    let p = &primary.plant;
+    let mut s = String::new();
+    header(&mut s, primary, source);
+    plant_section(&mut s, primary);
+    filter_search_table(&mut s, primary, top);
+    filter_search_summary(&mut s, primary);
+    side_by_side(&mut s, paper_d, auto_d);
+    discrete_section(&mut s, primary);
+    robustness_section(&mut s, primary);
+    paper_comparison(&mut s, paper_d);
+    definitions_section(&mut s);
+    s
+}
+
+/// Title and which design is reported first.
+fn header(s: &mut String, d: &Design, source: &str) {
     let _ = writeln!(s, "# HAPTEX explicit force controller: dimensioning\n");
     let _ = writeln!(
         s,
         "Design reported first: **{}** (F_V1 = {}; K_f = {:.4} m/(s N)). Parameters: {source}.\n",
-        match primary.kind {
-            DesignKind::Paper => "paper",
-            DesignKind::Auto => "auto",
-        },
-        v.filter.describe(),
-        f.k_f
+        kind_word(d),
+        d.velocity_loop.filter.describe(),
+        d.force_loop.k_f
     );
+}
+
+/// The plant's characteristic frequencies and masses.
+fn plant_section(s: &mut String, d: &Design) {
+    let p = &d.plant;
     let _ = writeln!(
         s,
         "## Plant (stiffest user, K_u,max = {} N/m)\n",
@@ -116,9 +137,12 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
     // The masses have no paper value; their empty cells are written "| |", not "|  |".
     let _ = writeln!(s, "| M_tot (kg) | {:.4} | | |", p.m_tot_kg);
     let _ = writeln!(s, "| M_r (kg) | {:.5} | | |\n", p.m_r_kg);
+}
 
-    // Filter search.
-    let pc = &v.paper_filter_check;
+/// The ranked filter-search candidates (Sec. 5.1).
+fn filter_search_table(s: &mut String, d: &Design, top: usize) {
+    let v = &d.velocity_loop;
+    let p = &d.plant;
     let _ = writeln!(
         s,
         "## Velocity-loop filter search (Sec. 5.1)\n\nFor every shape, the cut-off that gives the required attenuation at s_r = {:.2} Hz, then s_p where the lag reaches phi_P; ranked by s_r - s_p (smaller is better). {} candidates; the best {}:\n",
@@ -164,6 +188,13 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         ]);
     }
     s.push_str(t.render());
+}
+
+/// The best and winning candidates, and how the paper's filter compares.
+fn filter_search_summary(s: &mut String, d: &Design) {
+    let v = &d.velocity_loop;
+    let p = &d.plant;
+    let pc = &v.paper_filter_check;
     if let Some(first) = v.filter_search.first() {
         let _ = writeln!(
             s,
@@ -216,12 +247,16 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             v.filter_search.len()
         );
     }
+}
 
-    // The two designs side by side.
-    let _ = writeln!(s, "## Paper design and auto design side by side\n");
-    // Each row: name, how to read it from a design, the paper's value.
-    type Cell = fn(&Design) -> String;
-    let rows: Vec<(&str, Cell, String)> = vec![
+/// How to read one quantity from a design.
+type Cell = fn(&Design) -> String;
+/// A side-by-side row: name, how to read it from a design, the paper's value.
+type Row = (&'static str, Cell, String);
+
+/// Side-by-side rows of the velocity loop.
+fn velocity_rows() -> Vec<Row> {
+    vec![
         (
             "F_V1",
             |d| d.velocity_loop.filter.describe(),
@@ -262,6 +297,12 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             |d| fmt_opt(d.velocity_loop.bandwidth_hz, 2),
             paper::S_V_HZ.to_string(),
         ),
+    ]
+}
+
+/// Side-by-side rows of the force loop.
+fn force_rows() -> Vec<Row> {
+    vec![
         (
             "F_f",
             |d| d.force_loop.filter.describe(),
@@ -307,6 +348,12 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             |d| fmt_opt(d.force_loop.bandwidth_hz, 2),
             paper::BW_F_HZ.to_string(),
         ),
+    ]
+}
+
+/// Side-by-side rows of the static error, the disturbance and the discrete loops.
+fn error_and_discrete_rows() -> Vec<Row> {
+    vec![
         (
             "static error 1/(K_v K_f) (%)",
             |d| format!("{:.3}", d.static_error_pct),
@@ -342,22 +389,31 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
             |d| fmt_opt(d.discrete.k_f_critical, 3),
             String::new(),
         ),
-    ];
+    ]
+}
+
+/// The paper design and the auto design side by side.
+fn side_by_side(s: &mut String, paper_d: &Design, auto_d: &Design) {
+    let _ = writeln!(s, "## Paper design and auto design side by side\n");
+    let mut rows = velocity_rows();
+    rows.extend(force_rows());
+    rows.extend(error_and_discrete_rows());
     let mut t = MdTable::new(&["quantity", "paper design", "auto design", "paper's tables"]);
     for (name, cell, paper_value) in rows {
         t.row([name.into(), cell(paper_d), cell(auto_d), paper_value]);
     }
     s.push_str(t.render());
+}
 
-    // Continuous vs discrete.
+/// Continuous and discrete margins of both loops.
+fn discrete_section(s: &mut String, primary: &Design) {
+    let v = &primary.velocity_loop;
+    let f = &primary.force_loop;
     let _ = writeln!(
         s,
         "\n## The loop as it runs: continuous and discrete at {} kHz ({} design)\n",
         1e-3 / primary.discrete.dt_s,
-        match primary.kind {
-            DesignKind::Paper => "paper",
-            DesignKind::Auto => "auto",
-        }
+        kind_word(primary)
     );
     let mut t = MdTable::new(&[
         "loop",
@@ -398,8 +454,10 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         "Discretisation: {}.",
         primary.discrete.filter_discretisation.join("; ")
     );
+}
 
-    // Robustness.
+/// Force-loop margins over users (Fig. 12).
+fn robustness_section(s: &mut String, primary: &Design) {
     let _ = writeln!(
         s,
         "\n## Robustness over users (Fig. 12; filters and gains of the K_u,max design)\n"
@@ -428,8 +486,10 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         ]);
     }
     s.push_str(t.render());
+}
 
-    // Comparison with the paper.
+/// The paper design against the paper's numbers.
+fn paper_comparison(s: &mut String, paper_d: &Design) {
     let _ = writeln!(s, "\n## Against the paper (paper design)\n");
     let mut t = MdTable::new(&["quantity", "model", "paper", "diff", "why they differ"]);
     for c in paper::compare(paper_d) {
@@ -442,11 +502,14 @@ pub fn markdown(primary: &Design, other: &Design, source: &str, top: usize) -> S
         ]);
     }
     s.push_str(t.render());
+}
+
+/// The definitions list.
+fn definitions_section(s: &mut String) {
     let _ = writeln!(s, "\n## Definitions\n");
     for d in DEFINITIONS {
         let _ = writeln!(s, "- {d}");
     }
-    s
 }
 
 fn margin_pair(m: &haptex_control::design::LoopMargins) -> String {
@@ -550,9 +613,15 @@ fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<Strin
         &[0.0],
     )?;
     files.push("force_open_loop_users.svg".into());
-    let path = dir.join("robustness.svg");
+    robustness_plot(&dir.join("robustness.svg"), primary)?;
+    files.push("robustness.svg".into());
+    Ok(files)
+}
+
+/// The force-loop margins over users.
+fn robustness_plot(path: &Path, primary: &Design) -> Result<()> {
     xy_svg(
-        &path,
+        path,
         "Force-loop margins over users",
         "K_u (N/m)",
         "phase margin (deg) / gain margin (dB)",
@@ -576,8 +645,7 @@ fn write_plots(dir: &Path, primary: &Design, other: &Design) -> Result<Vec<Strin
         ],
         true,
     )?;
-    files.push("robustness.svg".into());
-    Ok(files)
+    Ok(())
 }
 
 /// The design's controller on another user.

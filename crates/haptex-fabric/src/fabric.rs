@@ -176,50 +176,57 @@ fn num(v: &toml::Value) -> Option<f64> {
     }
 }
 
-/// Parse and validate one fabric file's text. `file` names it in messages, `stem` is the
-/// expected name (the file stem), `origin` is recorded.
-pub fn parse_fabric(
-    text: &str,
-    file: &str,
-    stem: &str,
-    origin: &str,
-) -> Result<Fabric, FabricError> {
-    let table: toml::Table = text
-        .parse()
+/// The TOML table of a file's text; a syntax error is the file's only issue.
+fn parse_table(text: &str, file: &str) -> Result<toml::Table, FabricError> {
+    text.parse()
         .map_err(|e: toml::de::Error| FabricError::Invalid {
             issues: vec![format!(
                 "{file}: TOML: {}",
                 e.to_string().trim().replace('\n', " ")
             )],
-        })?;
-    let mut issues = Vec::new();
-    let mut err = |path: &str, what: String| issues.push(format!("{file}: {path}: {what}"));
+        })
+}
+
+/// Every top-level key that is not part of the format, an issue to `err`.
+fn check_top_keys(table: &toml::Table, err: &mut dyn FnMut(&str, String)) {
     for k in table.keys() {
         if !["format", "name", "kind", "description", "source", "params"].contains(&k.as_str()) {
             err(k, format!("unknown key (value '{}')", table[k]));
         }
     }
-    let text_key = |k: &str, err: &mut dyn FnMut(&str, String)| -> String {
-        match table.get(k) {
-            Some(toml::Value::String(s)) if !s.trim().is_empty() => s.clone(),
-            Some(v) => {
-                err(k, format!("must be a non-empty string (value {v})"));
-                String::new()
-            }
-            None => {
-                err(k, "missing".into());
-                String::new()
-            }
+}
+
+/// A required top-level non-empty string; `""` (and an issue to `err`) when it is missing
+/// or not one.
+fn text_key(table: &toml::Table, k: &str, err: &mut dyn FnMut(&str, String)) -> String {
+    match table.get(k) {
+        Some(toml::Value::String(s)) if !s.trim().is_empty() => s.clone(),
+        Some(v) => {
+            err(k, format!("must be a non-empty string (value {v})"));
+            String::new()
         }
-    };
-    let format = text_key("format", &mut err);
+        None => {
+            err(k, "missing".into());
+            String::new()
+        }
+    }
+}
+
+/// The `format`, `name` (must equal `stem`), `kind` and `description` keys, checked in
+/// that order: `(name, kind, description)`.
+fn parse_header(
+    table: &toml::Table,
+    stem: &str,
+    err: &mut dyn FnMut(&str, String),
+) -> (String, Option<Kind>, String) {
+    let format = text_key(table, "format", err);
     if !format.is_empty() && format != "haptex-fabric/1" {
         err(
             "format",
             format!("must be \"haptex-fabric/1\" (value {format:?})"),
         );
     }
-    let name = text_key("name", &mut err);
+    let name = text_key(table, "name", err);
     if !name.is_empty() && (!name_ok(&name) || name != stem) {
         err(
             "name",
@@ -228,7 +235,7 @@ pub fn parse_fabric(
             ),
         );
     }
-    let kind_s = text_key("kind", &mut err);
+    let kind_s = text_key(table, "kind", err);
     let kind = Kind::parse(&kind_s);
     if kind.is_none() && !kind_s.is_empty() {
         err(
@@ -236,7 +243,15 @@ pub fn parse_fabric(
             format!("must be one of woven, denim, knit, nonwoven, other (value {kind_s:?})"),
         );
     }
-    let description = text_key("description", &mut err);
+    let description = text_key(table, "description", err);
+    (name, kind, description)
+}
+
+/// The `[source]` table: `(citation, license, notes)`, each problem to `err`.
+fn parse_source(
+    table: &toml::Table,
+    err: &mut dyn FnMut(&str, String),
+) -> (String, String, Option<String>) {
     let (mut citation, mut license, mut notes) = (String::new(), String::new(), None);
     match table.get("source") {
         Some(toml::Value::Table(src)) => {
@@ -265,6 +280,15 @@ pub fn parse_fabric(
         }
         _ => err("source", "missing table".into()),
     }
+    (citation, license, notes)
+}
+
+/// The `[params]` table: unknown keys first, then every parameter in key order; the
+/// usable ones by key, each problem to `err`.
+fn parse_params(
+    table: &toml::Table,
+    err: &mut dyn FnMut(&str, String),
+) -> BTreeMap<String, KesValue> {
     let mut params = BTreeMap::new();
     match table.get("params") {
         Some(toml::Value::Table(pt)) => {
@@ -277,18 +301,23 @@ pub fn parse_fabric(
                 }
             }
             for kk in KesKey::ALL {
-                if let Some(v) = parse_param(kk, pt, &mut err) {
+                if let Some(v) = parse_param(kk, pt, err) {
                     params.insert(kk.as_str().to_string(), v);
                 }
             }
         }
         _ => err("params", "missing table".into()),
     }
-    cross_check(&params, &mut err);
-    if !issues.is_empty() {
-        return Err(FabricError::Invalid { issues });
-    }
+    params
+}
+
+/// The 18 values in key order, from a file whose parameters had no issue.
+fn collect_params(
+    mut params: BTreeMap<String, KesValue>,
+    file: &str,
+) -> Result<KesParams, FabricError> {
     // Every key has a value here: a missing or malformed one is an issue above.
+    let mut issues = Vec::new();
     let mut values = Vec::with_capacity(KesKey::ALL.len());
     for k in KesKey::ALL {
         match params.remove(k.as_str()) {
@@ -296,10 +325,32 @@ pub fn parse_fabric(
             None => issues.push(format!("{file}: params.{k}: missing parameter")),
         }
     }
-    let params = match <[KesValue; 18]>::try_from(values) {
-        Ok(v) if issues.is_empty() => KesParams::new(v),
-        _ => return Err(FabricError::Invalid { issues }),
-    };
+    match <[KesValue; 18]>::try_from(values) {
+        Ok(v) if issues.is_empty() => Ok(KesParams::new(v)),
+        _ => Err(FabricError::Invalid { issues }),
+    }
+}
+
+/// Parse and validate one fabric file's text. `file` names it in messages, `stem` is the
+/// expected name (the file stem), `origin` is recorded.
+pub fn parse_fabric(
+    text: &str,
+    file: &str,
+    stem: &str,
+    origin: &str,
+) -> Result<Fabric, FabricError> {
+    let table = parse_table(text, file)?;
+    let mut issues = Vec::new();
+    let mut err = |path: &str, what: String| issues.push(format!("{file}: {path}: {what}"));
+    check_top_keys(&table, &mut err);
+    let (name, kind, description) = parse_header(&table, stem, &mut err);
+    let (citation, license, notes) = parse_source(&table, &mut err);
+    let params = parse_params(&table, &mut err);
+    cross_check(&params, &mut err);
+    if !issues.is_empty() {
+        return Err(FabricError::Invalid { issues });
+    }
+    let params = collect_params(params, file)?;
     Ok(Fabric {
         name,
         kind: kind.unwrap_or(Kind::Other),
@@ -312,25 +363,9 @@ pub fn parse_fabric(
     })
 }
 
-/// One parameter of a file's `[params]` table, checked against its unit, shape, plausible
-/// range and provenance rules; every problem goes to `err` (key path, what is wrong).
-/// `None` when the entry is missing or unusable.
-fn parse_param(
-    kk: KesKey,
-    pt: &toml::Table,
-    err: &mut dyn FnMut(&str, String),
-) -> Option<KesValue> {
-    let (key, unit, shape) = (kk.as_str(), kk.unit(), kk.shape());
-    let (lo, hi) = kk.range();
-    let path = format!("params.{key}");
-    let Some(entry) = pt.get(key) else {
-        err(&path, "missing parameter".into());
-        return None;
-    };
-    let Some(e) = entry.as_table() else {
-        err(&path, format!("must be an inline table (value {entry})"));
-        return None;
-    };
+/// Every key of a parameter's inline table that is not part of the format, an issue to
+/// `err`.
+fn check_entry_keys(path: &str, e: &toml::Table, err: &mut dyn FnMut(&str, String)) {
     for k in e.keys() {
         if ![
             "value",
@@ -349,6 +384,10 @@ fn parse_param(
             );
         }
     }
+}
+
+/// The parameter's `unit` must be `unit`.
+fn check_unit(path: &str, e: &toml::Table, unit: &str, err: &mut dyn FnMut(&str, String)) {
     match e.get("unit").and_then(|u| u.as_str()) {
         Some(u) if u == unit => {}
         Some(u) => err(
@@ -360,7 +399,15 @@ fn parse_param(
             format!("missing (must be {unit:?})"),
         ),
     }
-    let prov = match e.get("provenance").and_then(|p| p.as_str()) {
+}
+
+/// The parameter's `provenance`; `None` (and an issue) when missing or not one of the three.
+fn parse_provenance(
+    path: &str,
+    e: &toml::Table,
+    err: &mut dyn FnMut(&str, String),
+) -> Option<Provenance> {
+    match e.get("provenance").and_then(|p| p.as_str()) {
         Some("measured") => Some(Provenance::Measured),
         Some("converted") => Some(Provenance::Converted),
         Some("estimated") => Some(Provenance::Estimated),
@@ -375,9 +422,18 @@ fn parse_param(
             err(&format!("{path}.provenance"), "missing".into());
             None
         }
-    };
-    let rule = e.get("rule").and_then(|r| r.as_str()).map(str::to_string);
-    match (prov, &rule) {
+    }
+}
+
+/// A `rule` is required for converted and estimated values, not allowed for measured ones,
+/// and never empty.
+fn check_rule(
+    path: &str,
+    prov: Option<Provenance>,
+    rule: &Option<String>,
+    err: &mut dyn FnMut(&str, String),
+) {
+    match (prov, rule) {
         (Some(Provenance::Measured), Some(_)) => err(
             &format!("{path}.rule"),
             "not allowed for a measured value (mark it converted)".into(),
@@ -391,7 +447,15 @@ fn parse_param(
         }
         _ => {}
     }
-    let source = e.get("source").and_then(|r| r.as_str()).map(str::to_string);
+}
+
+/// Whether the parameter has the value keys its shape needs (an issue when not).
+fn check_shape(
+    path: &str,
+    e: &toml::Table,
+    shape: Shape,
+    err: &mut dyn FnMut(&str, String),
+) -> bool {
     let has_value = e.contains_key("value");
     let has_pair = e.contains_key("warp") || e.contains_key("weft");
     let shape_ok = match shape {
@@ -408,31 +472,72 @@ fn parse_param(
             Shape::Scalar => "value (no warp/weft)",
             Shape::Surface => "either value or both warp and weft",
         };
-        err(&path, format!("needs {want}"));
-        return None;
+        err(path, format!("needs {want}"));
     }
-    let mut get = |k: &str| -> f64 {
-        let Some(v) = e.get(k) else { return f64::NAN };
-        match num(v) {
-            Some(x) if x.is_finite() => {
-                if x < lo || x > hi {
-                    err(
-                        &format!("{path}.{k}"),
-                        format!("value {x} {unit} outside the plausible range {lo}-{hi} {unit}"),
-                    );
-                }
-                x
-            }
-            _ => {
+    shape_ok
+}
+
+/// The number at key `k` of the parameter, NaN when absent; an issue when it is not a
+/// finite number or lies outside `lo..=hi` (the value is kept then).
+fn param_number(
+    e: &toml::Table,
+    k: &str,
+    path: &str,
+    (lo, hi): (f64, f64),
+    unit: &str,
+    err: &mut dyn FnMut(&str, String),
+) -> f64 {
+    let Some(v) = e.get(k) else { return f64::NAN };
+    match num(v) {
+        Some(x) if x.is_finite() => {
+            if x < lo || x > hi {
                 err(
                     &format!("{path}.{k}"),
-                    format!("must be a finite number (value {v})"),
+                    format!("value {x} {unit} outside the plausible range {lo}-{hi} {unit}"),
                 );
-                f64::NAN
             }
+            x
         }
+        _ => {
+            err(
+                &format!("{path}.{k}"),
+                format!("must be a finite number (value {v})"),
+            );
+            f64::NAN
+        }
+    }
+}
+
+/// One parameter of a file's `[params]` table, checked against its unit, shape, plausible
+/// range and provenance rules; every problem goes to `err` (key path, what is wrong).
+/// `None` when the entry is missing or unusable.
+fn parse_param(
+    kk: KesKey,
+    pt: &toml::Table,
+    err: &mut dyn FnMut(&str, String),
+) -> Option<KesValue> {
+    let (key, unit, shape) = (kk.as_str(), kk.unit(), kk.shape());
+    let range = kk.range();
+    let path = format!("params.{key}");
+    let Some(entry) = pt.get(key) else {
+        err(&path, "missing parameter".into());
+        return None;
     };
-    let (w, f, directional) = if has_value {
+    let Some(e) = entry.as_table() else {
+        err(&path, format!("must be an inline table (value {entry})"));
+        return None;
+    };
+    check_entry_keys(&path, e, err);
+    check_unit(&path, e, unit, err);
+    let prov = parse_provenance(&path, e, err);
+    let rule = e.get("rule").and_then(|r| r.as_str()).map(str::to_string);
+    check_rule(&path, prov, &rule, err);
+    let source = e.get("source").and_then(|r| r.as_str()).map(str::to_string);
+    if !check_shape(&path, e, shape, err) {
+        return None;
+    }
+    let mut get = |k: &str| param_number(e, k, &path, range, unit, err);
+    let (w, f, directional) = if e.contains_key("value") {
         let v = get("value");
         (v, v, false)
     } else {

@@ -21,7 +21,7 @@
 //!    `w_k² = γ²/(1 − γ²)` from the coherence, parameters in log scale (positive), by
 //!    Levenberg–Marquardt. Standard errors from the Jacobian at the optimum.
 
-use crate::lm::levenberg_marquardt;
+use crate::lm::{LmResult, levenberg_marquardt};
 use crate::spectral::Estimate;
 use haptex_device::{DeviceParams, Finger, Plant};
 use num_complex::Complex64;
@@ -126,15 +126,26 @@ fn jw(f: f64) -> Complex64 {
     Complex64::new(0.0, 2.0 * PI * f)
 }
 
-/// Identify from the set-1 estimate of `X_m/F_m` and the set-2 estimates of `F_u/X_m`
-/// (the first of which is the set-1 user). `cad` gives the motor and link masses used in
-/// the initial guess; everything is then fitted.
-pub fn identify(
+/// The linear initial guess of the device (step 1): the rigid-body low-band fit of
+/// Eq. 1 and its anti-resonance `s_g`.
+struct DeviceGuess {
+    /// Transmission stiffness, N/m.
+    k_t0: f64,
+    /// Finger stiffness of the set-1 user (fallback of the per-user fit), N/m.
+    k_u0: f64,
+    /// Motor damping, N s/m.
+    c_m0: f64,
+    /// Link damping, N s/m.
+    c_g0: f64,
+}
+
+/// Restrict the estimates to the fit band; at least 20 frequencies with excitation are
+/// needed in the set-1 estimate and in every set-2 estimate.
+fn band_data(
     set1: &Estimate,
     set2: &[Estimate],
-    cad: &DeviceParams,
     band: (f64, f64),
-) -> Result<Identified, FitError> {
+) -> Result<(Estimate, Vec<Estimate>), FitError> {
     let s1 = set1.band(band.0, band.1);
     let s2: Vec<Estimate> = set2.iter().map(|e| e.band(band.0, band.1)).collect();
     if s1.f_hz.len() < 20 || s2.is_empty() || s2.iter().any(|e| e.f_hz.len() < 20) {
@@ -143,10 +154,15 @@ pub fn identify(
             band.0, band.1
         )));
     }
-    // --- Linear initial guess from Eq. 1: low band (when the band reaches below 8 Hz;
-    // otherwise the CAD masses with a nominal finger mass and damping).
+    Ok((s1, s2))
+}
+
+/// Rigid body on the finger spring from the low band of Eq. 1 (when the band reaches
+/// below 8 Hz; otherwise the CAD masses with a nominal finger mass and damping):
+/// `(K, M_tot, C_tot)`.
+fn low_band_fit(s1: &Estimate, cad: &DeviceParams) -> (f64, f64, f64) {
     let lf: Vec<usize> = (0..s1.f_hz.len()).filter(|&i| s1.f_hz[i] <= 8.0).collect();
-    let (k_eff, m_tot, c_tot) = if lf.len() >= 3 {
+    if lf.len() >= 3 {
         // Re(1/G) = K − M ω², Im(1/G) = C ω.
         let (mut a11, mut a12, mut a22, mut b1, mut b2, mut cn, mut cd) =
             (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -169,8 +185,13 @@ pub fn identify(
         )
     } else {
         (100.0, cad.m_m + cad.m_g + 0.05, cad.c_m + cad.c_g + 2.7)
-    };
-    // Anti-resonance of Eq. 1 between 10 and 100 Hz.
+    }
+}
+
+/// Initial guess of the device: the low-band fit, then `K_t` from the anti-resonance of
+/// Eq. 1 between 10 and 100 Hz with the CAD motor mass.
+fn device_guess(s1: &Estimate, cad: &DeviceParams) -> Result<DeviceGuess, FitError> {
+    let (k_eff, m_tot, c_tot) = low_band_fit(s1, cad);
     let ig = (0..s1.f_hz.len())
         .filter(|&i| s1.f_hz[i] >= 10.0 && s1.f_hz[i] <= 100.0)
         .min_by(|&a, &b| s1.g[a].norm().total_cmp(&s1.g[b].norm()))
@@ -183,74 +204,91 @@ pub fn identify(
     } else {
         k_eff
     };
-    let c_m0 = 0.1 * c_tot;
-    let c_g0 = 0.8 * c_tot;
-    // Eq. 2, per user: linear in (M_u, C_u, K_u) given K_t, M_g, C_g.
-    let mut users0 = Vec::new();
-    for e in &s2 {
-        let mut ata = nalgebra::Matrix3::<f64>::zeros();
-        let mut atb = nalgebra::Vector3::<f64>::zeros();
+    Ok(DeviceGuess {
+        k_t0,
+        k_u0,
+        c_m0: 0.1 * c_tot,
+        c_g0: 0.8 * c_tot,
+    })
+}
+
+/// Initial guess of one user from Eq. 2: linear in `(M_u, C_u, K_u)` given `K_t`, `M_g`,
+/// `C_g`. Returns `(K_u, C_u, M_u)`.
+fn user_guess(e: &Estimate, cad: &DeviceParams, g0: &DeviceGuess) -> (f64, f64, f64) {
+    let (k_t0, c_g0) = (g0.k_t0, g0.c_g0);
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for (k, (&f, &g)) in e.f_hz.iter().zip(&e.g).enumerate() {
+        let s = jw(f);
+        let wgt = 1.0 / g.norm().max(1e-12) * weights(e)[k].max(1e-3);
+        let cols = [(g - k_t0) * s * s, (g - k_t0) * s, g - k_t0];
+        let rhs = -g * (cad.m_g * s * s + c_g0 * s + k_t0);
+        for part in 0..2 {
+            let pick = |z: Complex64| if part == 0 { z.re } else { z.im };
+            let row = nalgebra::Vector3::new(pick(cols[0]), pick(cols[1]), pick(cols[2])) * wgt;
+            ata += row * row.transpose();
+            atb += row * (pick(rhs) * wgt);
+        }
+    }
+    let x = ata
+        .lu()
+        .solve(&atb)
+        .unwrap_or(nalgebra::Vector3::new(0.05, 2.0, g0.k_u0));
+    (x[2].max(1.0), x[1].max(0.05), x[0].max(1e-3))
+}
+
+/// Push the weighted log-ratio `w · ln(model/meas)` (real and imaginary parts), or a
+/// large penalty when it is not finite.
+fn push_log_ratio(r: &mut Vec<f64>, model: Complex64, meas: Complex64, w: f64) {
+    let d = (model / meas).ln();
+    if d.re.is_finite() && d.im.is_finite() {
+        r.push(w * d.re);
+        r.push(w * d.im);
+    } else {
+        r.push(1e3);
+        r.push(1e3);
+    }
+}
+
+/// Residuals of the nonlinear fit at log-parameters `p`: Eq. 1 on the set-1 estimate,
+/// then Eq. 2 on each set-2 estimate, weighted by `w1` and `w2`.
+fn log_residuals(
+    p: &[f64],
+    r: &mut Vec<f64>,
+    s1: &Estimate,
+    s2: &[Estimate],
+    w1: &[f64],
+    w2: &[Vec<f64>],
+) {
+    r.clear();
+    let Some(pl) = plant(p, 0) else {
+        r.resize(
+            2 * (s1.f_hz.len() + s2.iter().map(|e| e.f_hz.len()).sum::<usize>()),
+            1e3,
+        );
+        return;
+    };
+    let (n1, d1) = pl.xm_over_fm_polys();
+    for (k, (&f, &g)) in s1.f_hz.iter().zip(&s1.g).enumerate() {
+        let s = jw(f);
+        push_log_ratio(r, n1.eval_c(s) / d1.eval_c(s), g, w1[k]);
+    }
+    for (u, e) in s2.iter().enumerate() {
+        let Some(pu) = plant(p, u) else {
+            r.resize(r.len() + 2 * e.f_hz.len(), 1e3);
+            continue;
+        };
+        let (n2, d2) = pu.fu_over_xm_polys();
         for (k, (&f, &g)) in e.f_hz.iter().zip(&e.g).enumerate() {
             let s = jw(f);
-            let wgt = 1.0 / g.norm().max(1e-12) * weights(e)[k].max(1e-3);
-            let cols = [(g - k_t0) * s * s, (g - k_t0) * s, g - k_t0];
-            let rhs = -g * (cad.m_g * s * s + c_g0 * s + k_t0);
-            for part in 0..2 {
-                let pick = |z: Complex64| if part == 0 { z.re } else { z.im };
-                let row = nalgebra::Vector3::new(pick(cols[0]), pick(cols[1]), pick(cols[2])) * wgt;
-                ata += row * row.transpose();
-                atb += row * (pick(rhs) * wgt);
-            }
+            push_log_ratio(r, n2.eval_c(s) / d2.eval_c(s), g, w2[u][k]);
         }
-        let x = ata
-            .lu()
-            .solve(&atb)
-            .unwrap_or(nalgebra::Vector3::new(0.05, 2.0, k_u0));
-        users0.push((x[2].max(1.0), x[1].max(0.05), x[0].max(1e-3)));
     }
-    let mut p0 = vec![cad.m_m.ln(), cad.m_g.ln(), k_t0.ln(), c_m0.ln(), c_g0.ln()];
-    for &(k, c, m) in &users0 {
-        p0.extend([k.ln(), c.ln(), m.ln()]);
-    }
-    let w1 = weights(&s1);
-    let w2: Vec<Vec<f64>> = s2.iter().map(weights).collect();
-    let residuals = |p: &[f64], r: &mut Vec<f64>| {
-        r.clear();
-        let push = |r: &mut Vec<f64>, model: Complex64, meas: Complex64, w: f64| {
-            let d = (model / meas).ln();
-            if d.re.is_finite() && d.im.is_finite() {
-                r.push(w * d.re);
-                r.push(w * d.im);
-            } else {
-                r.push(1e3);
-                r.push(1e3);
-            }
-        };
-        let Some(pl) = plant(p, 0) else {
-            r.resize(
-                2 * (s1.f_hz.len() + s2.iter().map(|e| e.f_hz.len()).sum::<usize>()),
-                1e3,
-            );
-            return;
-        };
-        let (n1, d1) = pl.xm_over_fm_polys();
-        for (k, (&f, &g)) in s1.f_hz.iter().zip(&s1.g).enumerate() {
-            let s = jw(f);
-            push(r, n1.eval_c(s) / d1.eval_c(s), g, w1[k]);
-        }
-        for (u, e) in s2.iter().enumerate() {
-            let Some(pu) = plant(p, u) else {
-                r.resize(r.len() + 2 * e.f_hz.len(), 1e3);
-                continue;
-            };
-            let (n2, d2) = pu.fu_over_xm_polys();
-            for (k, (&f, &g)) in e.f_hz.iter().zip(&e.g).enumerate() {
-                let s = jw(f);
-                push(r, n2.eval_c(s) / d2.eval_c(s), g, w2[u][k]);
-            }
-        }
-    };
-    let res = levenberg_marquardt(residuals, &p0, 200);
+}
+
+/// The device and user estimates at the optimum (parameters back from log scale, standard
+/// errors scaled to the estimate).
+fn estimates(res: &LmResult, n_users: usize) -> (DeviceEstimate, Vec<UserEstimate>) {
     let par = |i: usize| Param {
         estimate: res.p[i].exp(),
         std_error: res.p[i].exp() * res.std_error[i],
@@ -263,20 +301,25 @@ pub fn identify(
         c_m: par(3),
         c_g: par(4),
     };
-    let users: Vec<UserEstimate> = (0..s2.len())
+    let users: Vec<UserEstimate> = (0..n_users)
         .map(|u| UserEstimate {
             k_u: par(5 + 3 * u),
             c_u: par(6 + 3 * u),
             m_u: par(7 + 3 * u),
         })
         .collect();
-    // s_g and s_r with first-order error propagation in log space (independent terms).
+    (device, users)
+}
+
+/// `s_g` and `s_r` of the set-1 user, Hz, with first-order error propagation in log space
+/// (independent terms).
+fn resonances(res: &LmResult, device: &DeviceEstimate, user: &UserEstimate) -> (Param, Param) {
     let rel = |i: usize| res.std_error[i];
     let (mm, mg, kt, mu) = (
         device.m_m.estimate,
         device.m_g.estimate,
         device.k_t.estimate,
-        users[0].m_u.estimate,
+        user.m_u.estimate,
     );
     let s_g = (kt / (mg + mu)).sqrt() / (2.0 * PI);
     let s_g_rel = 0.5
@@ -285,20 +328,63 @@ pub fn identify(
     let m_r = mm * (mg + mu) / (mm + mg + mu);
     let s_r = (kt / m_r).sqrt() / (2.0 * PI);
     let s_r_rel = 0.5 * (rel(2).powi(2) + rel(0).powi(2)).sqrt();
-    Ok(Identified {
-        device,
-        users,
-        s_g_hz: Param {
+    (
+        Param {
             estimate: s_g,
             std_error: s_g * s_g_rel,
             truth: None,
         },
-        s_r_hz: Param {
+        Param {
             estimate: s_r,
             std_error: s_r * s_r_rel,
             truth: None,
         },
-        initial_guess: vec![k_t0, c_m0, c_g0, users0[0].0, users0[0].1, users0[0].2],
+    )
+}
+
+/// Identify from the set-1 estimate of `X_m/F_m` and the set-2 estimates of `F_u/X_m`
+/// (the first of which is the set-1 user). `cad` gives the motor and link masses used in
+/// the initial guess; everything is then fitted.
+pub fn identify(
+    set1: &Estimate,
+    set2: &[Estimate],
+    cad: &DeviceParams,
+    band: (f64, f64),
+) -> Result<Identified, FitError> {
+    let (s1, s2) = band_data(set1, set2, band)?;
+    // --- Step 1: linear initial guess.
+    let g0 = device_guess(&s1, cad)?;
+    let users0: Vec<(f64, f64, f64)> = s2.iter().map(|e| user_guess(e, cad, &g0)).collect();
+    let mut p0 = vec![
+        cad.m_m.ln(),
+        cad.m_g.ln(),
+        g0.k_t0.ln(),
+        g0.c_m0.ln(),
+        g0.c_g0.ln(),
+    ];
+    for &(k, c, m) in &users0 {
+        p0.extend([k.ln(), c.ln(), m.ln()]);
+    }
+    // --- Step 2: weighted nonlinear least squares.
+    let w1 = weights(&s1);
+    let w2: Vec<Vec<f64>> = s2.iter().map(weights).collect();
+    let residuals = |p: &[f64], r: &mut Vec<f64>| log_residuals(p, r, &s1, &s2, &w1, &w2);
+    let res = levenberg_marquardt(residuals, &p0, 200);
+    let (device, users) = estimates(&res, s2.len());
+    let (s_g_hz, s_r_hz) = resonances(&res, &device, &users[0]);
+    Ok(Identified {
+        device,
+        users,
+        s_g_hz,
+        s_r_hz,
+        initial_guess: vec![
+            g0.k_t0,
+            g0.c_m0,
+            g0.c_g0,
+            users0[0].0,
+            users0[0].1,
+            users0[0].2,
+        ],
         rms_residual: (res.ssr / res.n.max(1) as f64).sqrt(),
         iterations: res.iterations,
         band_hz: band,

@@ -3,10 +3,155 @@
 
 use crate::fabric::{FabricError, chain, name_ok, parse_fabric};
 use crate::key::{KesKey, Shape};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Columns of the CSV import.
 const CSV_SCALARS: [&str; 7] = ["W", "T0", "TM", "LC", "WC", "RC", "name"];
+
+/// What every row of an import shares: the file named in messages, the command-line
+/// citation and license, and whether empty cells are estimated.
+struct RowOptions<'a> {
+    file: &'a str,
+    citation: Option<&'a str>,
+    license: Option<&'a str>,
+    estimate: bool,
+}
+
+/// The CSV header, checked: its problems fail the import before any row is read.
+fn read_header(rdr: &mut csv::Reader<&[u8]>, file: &str) -> Result<csv::StringRecord, FabricError> {
+    let headers = rdr
+        .headers()
+        .map_err(|e| FabricError::Invalid {
+            issues: vec![format!("{file}: header: {e}")],
+        })?
+        .clone();
+    let issues = check_header(&headers, file);
+    if !issues.is_empty() {
+        return Err(FabricError::Invalid { issues });
+    }
+    Ok(headers)
+}
+
+/// A cell's text, or the command-line value when the cell is empty.
+fn cell_or(c: String, default: Option<&str>) -> String {
+    if c.is_empty() {
+        default.unwrap_or("").to_string()
+    } else {
+        c
+    }
+}
+
+/// The text of an imported file up to and including its `[params]` line.
+fn file_head(
+    cell: &dyn Fn(&str) -> String,
+    name: &str,
+    file: &str,
+    cit: &str,
+    lic: &str,
+) -> String {
+    let mut t = String::new();
+    t.push_str("# Imported from a CSV of KES-F values by `haptex fabric import`; see FORMAT.md.\n");
+    t.push_str("format = \"haptex-fabric/1\"\n");
+    t.push_str(&format!("name = {name:?}\nkind = {:?}\n", cell("kind")));
+    let desc = {
+        let d = cell("description");
+        if d.is_empty() {
+            format!("{name} (imported from {file})")
+        } else {
+            d
+        }
+    };
+    t.push_str(&format!(
+        "description = {desc:?}\n\n[source]\ncitation = {cit:?}\nlicense = {lic:?}\n"
+    ));
+    let notes = cell("notes");
+    if !notes.is_empty() {
+        t.push_str(&format!("notes = {notes:?}\n"));
+    }
+    t.push_str("\n[params]\n");
+    t
+}
+
+/// The parameters of a row (`src` their source): the cells read, then the empty ones
+/// estimated with `estimate` (an issue of the row `tag` each without it). `None` when
+/// the row has an issue.
+fn row_params(
+    cell: &dyn Fn(&str) -> String,
+    col: &dyn Fn(&str) -> Option<usize>,
+    tag: &str,
+    src: &str,
+    estimate: bool,
+    issues: &mut Vec<String>,
+) -> Option<BTreeMap<&'static str, crate::estimate::Entry>> {
+    let (mut params, empty, bad) = read_cells(cell, col, tag, src, estimate, issues);
+    if !estimate && !empty.is_empty() {
+        for h in &empty {
+            if cell(h).is_empty() {
+                issues.push(format!(
+                    "{tag}: column '{h}': empty; fill it or use --estimate"
+                ));
+            }
+        }
+        return None;
+    }
+    if bad {
+        return None;
+    }
+    if estimate && let Err(e) = crate::estimate::fill(&mut params, &cell("kind")) {
+        issues.push(format!("{tag}: {}", chain(&e)));
+        return None;
+    }
+    Some(params)
+}
+
+/// One row (number `row`) of the CSV: its name and file text, validated like any other
+/// file, or `None` when it is blank or has issues (pushed to `issues`). `names` are the
+/// names taken by the rows before.
+fn import_row(
+    rec: &csv::StringRecord,
+    row: usize,
+    col: &dyn Fn(&str) -> Option<usize>,
+    opt: &RowOptions,
+    names: &mut BTreeSet<String>,
+    issues: &mut Vec<String>,
+) -> Option<(String, String)> {
+    let file = opt.file;
+    if rec.iter().all(|c| c.is_empty()) {
+        return None;
+    }
+    let cell = |h: &str| col(h).and_then(|i| rec.get(i)).unwrap_or("").to_string();
+    let name = cell("name");
+    let tag = format!("{file}: row {row} ({name})");
+    if !name_ok(&name) || !names.insert(name.clone()) {
+        issues.push(format!(
+            "{tag}: column 'name': must be lowercase-hyphenated and unique (value {name:?})"
+        ));
+        return None;
+    }
+    let cit = cell_or(cell("citation"), opt.citation);
+    let lic = cell_or(cell("license"), opt.license);
+    if cit.is_empty() || lic.is_empty() {
+        issues.push(format!(
+            "{tag}: no citation or license (give the columns or --citation/--license)"
+        ));
+        return None;
+    }
+    let mut t = file_head(&cell, &name, file, &cit, &lic);
+    let src = format!("{file}, row {row}");
+    let params = row_params(&cell, col, &tag, &src, opt.estimate, issues)?;
+    write_params(&mut t, &params, &tag, issues);
+    match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
+        Ok(_) => Some((name, t)),
+        Err(FabricError::Invalid { issues: i }) => {
+            issues.extend(i);
+            None
+        }
+        Err(e) => {
+            issues.push(chain(&e));
+            None
+        }
+    }
+}
 
 /// Import a plain CSV of KES-F values (layout in `FORMAT.md`): returns the TOML texts by
 /// name. Every cell given is imported as measured. Without `estimate` every cell is
@@ -23,108 +168,26 @@ pub fn import_csv(
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
-    let headers = rdr
-        .headers()
-        .map_err(|e| FabricError::Invalid {
-            issues: vec![format!("{file}: header: {e}")],
-        })?
-        .clone();
-    let mut issues = check_header(&headers, file);
-    if !issues.is_empty() {
-        return Err(FabricError::Invalid { issues });
-    }
+    let headers = read_header(&mut rdr, file)?;
     let col = |h: &str| headers.iter().position(|x| x == h);
+    let opt = RowOptions {
+        file,
+        citation,
+        license,
+        estimate,
+    };
+    let mut issues = Vec::new();
     let mut out = Vec::new();
-    let mut names = std::collections::BTreeSet::new();
+    let mut names = BTreeSet::new();
     for (ri, rec) in rdr.records().enumerate() {
         let row = ri + 2;
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                issues.push(format!("{file}: row {row}: {e}"));
-                continue;
-            }
-        };
-        if rec.iter().all(|c| c.is_empty()) {
-            continue;
-        }
-        let cell = |h: &str| col(h).and_then(|i| rec.get(i)).unwrap_or("").to_string();
-        let name = cell("name");
-        let tag = format!("{file}: row {row} ({name})");
-        if !name_ok(&name) || !names.insert(name.clone()) {
-            issues.push(format!(
-                "{tag}: column 'name': must be lowercase-hyphenated and unique (value {name:?})"
-            ));
-            continue;
-        }
-        let cit = {
-            let c = cell("citation");
-            if c.is_empty() {
-                citation.unwrap_or("").to_string()
-            } else {
-                c
-            }
-        };
-        let lic = {
-            let c = cell("license");
-            if c.is_empty() {
-                license.unwrap_or("").to_string()
-            } else {
-                c
-            }
-        };
-        if cit.is_empty() || lic.is_empty() {
-            issues.push(format!(
-                "{tag}: no citation or license (give the columns or --citation/--license)"
-            ));
-            continue;
-        }
-        let mut t = String::new();
-        t.push_str(
-            "# Imported from a CSV of KES-F values by `haptex fabric import`; see FORMAT.md.\n",
-        );
-        t.push_str("format = \"haptex-fabric/1\"\n");
-        t.push_str(&format!("name = {name:?}\nkind = {:?}\n", cell("kind")));
-        let desc = {
-            let d = cell("description");
-            if d.is_empty() {
-                format!("{name} (imported from {file})")
-            } else {
-                d
-            }
-        };
-        t.push_str(&format!(
-            "description = {desc:?}\n\n[source]\ncitation = {cit:?}\nlicense = {lic:?}\n"
-        ));
-        let notes = cell("notes");
-        if !notes.is_empty() {
-            t.push_str(&format!("notes = {notes:?}\n"));
-        }
-        t.push_str("\n[params]\n");
-        let src = format!("{file}, row {row}");
-        let (mut params, empty, bad) = read_cells(&cell, &col, &tag, &src, estimate, &mut issues);
-        if !estimate && !empty.is_empty() {
-            for h in &empty {
-                if cell(h).is_empty() {
-                    issues.push(format!(
-                        "{tag}: column '{h}': empty; fill it or use --estimate"
-                    ));
+        match rec {
+            Ok(rec) => {
+                if let Some(named) = import_row(&rec, row, &col, &opt, &mut names, &mut issues) {
+                    out.push(named);
                 }
             }
-            continue;
-        }
-        if bad {
-            continue;
-        }
-        if estimate && let Err(e) = crate::estimate::fill(&mut params, &cell("kind")) {
-            issues.push(format!("{tag}: {}", chain(&e)));
-            continue;
-        }
-        write_params(&mut t, &params, &tag, &mut issues);
-        match parse_fabric(&t, &format!("{file}: row {row} ({name})"), &name, "import") {
-            Ok(_) => out.push((name, t)),
-            Err(FabricError::Invalid { issues: i }) => issues.extend(i),
-            Err(e) => issues.push(chain(&e)),
+            Err(e) => issues.push(format!("{file}: row {row}: {e}")),
         }
     }
     if issues.is_empty() {

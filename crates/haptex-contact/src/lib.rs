@@ -29,7 +29,9 @@ pub mod error;
 pub mod fingertip;
 pub mod friction;
 pub mod pad;
+pub mod ssm;
 pub mod stand;
+pub mod touch;
 
 pub use error::ContactError;
 pub use fingertip::{ContactInput, ContactOutput, Fingertip, FingertipParams};

@@ -1,9 +1,10 @@
-//! The device interface and the simulated device.
+//! The simulated device.
 //!
-//! [`Device`] is what a controller talks to: read the sensors, write a motor force. A real
-//! GRAB arm implements it over its I/O board; [`SimulatedDevice`] implements it with the
-//! Fig. 7 model, a finger whose bone the virtual user moves, and sensors and actuators as
-//! on the real device.
+//! A controller talks to a device through the hardware-abstraction layer
+//! ([`crate::hal::Hal`]); a real GRAB arm implements it over its I/O board.
+//! [`SimulatedDevice`] implements it (one arm, one joint) with the Fig. 7 model, a finger
+//! whose bone the virtual user moves, and sensors and actuators as on the real device; its
+//! stepping is the simulation-only [`crate::hal::SimulatedPlant`].
 //!
 //! **Integration.** The state `[x_m, v_m, x_g, v_g, x_h, v_h]` (motor, link, bone) obeys
 //!
@@ -88,16 +89,6 @@ pub enum DeviceError {
         /// Joint index.
         joint: usize,
     },
-}
-
-/// What a force controller needs from a device: one sample in, one command out, per tick.
-pub trait Device {
-    /// Sensor scales.
-    fn scale(&self) -> SensorScale;
-    /// Read the latest sensor sample.
-    fn read(&mut self) -> Result<SensorReading, DeviceError>;
-    /// Write the motor force command, N.
-    fn write(&mut self, force_n: f64) -> Result<(), DeviceError>;
 }
 
 /// Sensors, actuator and timing of the simulated device.
@@ -468,12 +459,16 @@ impl SimulatedDevice {
     }
 }
 
-impl Device for SimulatedDevice {
-    fn scale(&self) -> SensorScale {
+/// The one-axis access the runtime controller's tests and benches use directly; through
+/// the HAL ([`crate::hal::Hal`]) the same readings come from `sample`, `joint` and `force`.
+impl SimulatedDevice {
+    /// Sensor scales.
+    pub fn scale(&self) -> SensorScale {
         self.scale
     }
 
-    fn read(&mut self) -> Result<SensorReading, DeviceError> {
+    /// Samples the sensors now: encoder counts, ADC code (with noise) and force.
+    pub fn read(&mut self) -> Result<SensorReading, DeviceError> {
         let s = self.scale;
         let noise = self.cfg.force_noise_n * self.gaussian();
         let f = self.true_finger_force() + noise;
@@ -502,7 +497,8 @@ impl Device for SimulatedDevice {
         })
     }
 
-    fn write(&mut self, force_n: f64) -> Result<(), DeviceError> {
+    /// Writes the motor force command, N (it enters the command delay pipeline).
+    pub fn write(&mut self, force_n: f64) -> Result<(), DeviceError> {
         if !force_n.is_finite() {
             return Err(DeviceError::BadCommand(force_n));
         }
@@ -572,7 +568,7 @@ impl Hal for SimulatedDevice {
     }
 
     fn sample(&mut self) -> Result<f64, DeviceError> {
-        self.latched = Device::read(self)?;
+        self.latched = SimulatedDevice::read(self)?;
         Ok(self.latched.t_s)
     }
 
@@ -594,7 +590,7 @@ impl Hal for SimulatedDevice {
 
     fn command(&mut self, arm: usize, joint: usize, force_n: f64) -> Result<(), DeviceError> {
         self.channel(arm, joint)?;
-        Device::write(self, force_n)
+        SimulatedDevice::write(self, force_n)
     }
 }
 

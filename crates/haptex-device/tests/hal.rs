@@ -1,7 +1,7 @@
 //! The simulated device through the hardware-abstraction layer.
 
 use haptex_device::hal::{DeviceState, Hal, SimulatedPlant, axis_reading, axis_scale};
-use haptex_device::sim::{Device, DeviceError, SimConfig, SimulatedDevice};
+use haptex_device::sim::{DeviceError, SimConfig, SimulatedDevice};
 use haptex_device::{DeviceParams, HumanParams};
 
 fn dev() -> SimulatedDevice {
@@ -18,7 +18,7 @@ fn dev() -> SimulatedDevice {
 fn hal_readings_equal_the_direct_ones() {
     let (mut a, mut b) = (dev(), dev());
     assert_eq!((b.arms(), b.joints()), (1, 1));
-    assert_eq!(axis_scale(&b, 0, 0).expect("scale"), Device::scale(&a));
+    assert_eq!(axis_scale(&b, 0, 0).expect("scale"), a.scale());
     for k in 0..3000 {
         let cmd = 2.0 * (k as f64 * 0.01).sin();
         let ra = a.read().expect("read");

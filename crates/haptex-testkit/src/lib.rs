@@ -114,7 +114,6 @@ pub fn controller(
     dev: &haptex_device::sim::SimulatedDevice,
 ) -> haptex_control::runtime::ForceController {
     use haptex_control::runtime::{ForceController, SafetyConfig};
-    use haptex_device::sim::Device;
     #[allow(clippy::expect_used)]
     ForceController::from_design(d, None, dev.scale(), SafetyConfig::default())
         .expect("the design gives a controller")
@@ -133,7 +132,6 @@ pub fn closed_loop_step(
     f_des_n: f64,
     v_mps: f64,
 ) {
-    use haptex_device::sim::Device;
     let r = dev.read().expect("read");
     let u = ctl.tick(&r, f_des_n);
     dev.write(u).expect("write");

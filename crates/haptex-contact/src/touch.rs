@@ -45,14 +45,18 @@
 //! everything else is a deterministic function of the spec.
 
 use crate::error::ContactError;
-use crate::fingertip::{ContactInput, Fingertip, FingertipParams};
-use crate::friction::{EventKind, FrictionEvent};
-use crate::pad::Pad;
-use crate::stand::FabricLayer;
-use haptex_fabric::Fabric;
+use crate::fingertip::FingertipParams;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 use thiserror::Error;
+
+mod record;
+mod runner;
+
+pub use record::{
+    CompressionPoint, FingerRun, FingerSummary, PressureFrames, TickTimes, TouchRun, median_p99,
+    thickness_at,
+};
+pub use runner::run;
 
 /// The most finger-ticks (`ticks × fingers`) one run may hold (each finger-tick keeps
 /// about 56 bytes of results: ≈ 0.6 GB at the limit).
@@ -61,9 +65,6 @@ pub const MAX_FINGER_TICKS: u64 = 10_000_000;
 /// The most pressure frames a run keeps; a longer run spaces its frames evenly over the
 /// run instead (the result states the interval used).
 pub const MAX_FRAMES: usize = 2_000;
-
-/// The pad normal of a scripted finger: straight down.
-const DOWN: [f64; 3] = [0.0, 0.0, -1.0];
 
 /// A gesture. More (pinch, stretch) will follow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -333,7 +334,7 @@ impl TouchParams {
             return Err(TouchError::Seconds {
                 value: s,
                 why: format!(
-                    "must be finite and at least approach + ramp + release + 0.1 s = {} s",
+                    "must be finite and at least approach + ramp + release + 0.1 s = {:.3} s",
                     fixed + 0.1
                 ),
             });
@@ -344,6 +345,7 @@ impl TouchParams {
                 seconds: s,
                 finger_ticks: work,
                 limit: MAX_FINGER_TICKS,
+                max_seconds: (MAX_FINGER_TICKS / 2) as f64 * self.tick_s,
             });
         }
         Ok(())
@@ -385,7 +387,7 @@ pub enum TouchError {
     },
     /// The run would exceed the work limit.
     #[error(
-        "touch.seconds = {seconds:?}: {finger_ticks:?} finger-ticks (ticks × 2 fingers) exceed the limit of {limit}"
+        "touch.seconds = {seconds:?}: {finger_ticks:?} finger-ticks (ticks × 2 fingers) exceed the limit of {limit} (at most {max_seconds} s at this tick)"
     )]
     TooBig {
         /// The duration asked for, s.
@@ -394,6 +396,8 @@ pub enum TouchError {
         finger_ticks: f64,
         /// The limit.
         limit: u64,
+        /// The longest run within it, s.
+        max_seconds: f64,
     },
     /// A name that is not a gesture or surface.
     #[error("{what} {value:?} is unknown: {expected}")]
@@ -418,557 +422,4 @@ pub enum TouchError {
     /// A contact block refused its parameters, the fabric or an input.
     #[error(transparent)]
     Contact(#[from] ContactError),
-}
-
-/// One point of the pressure–thickness relation under the pad.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct CompressionPoint {
-    /// Time of the tick, s.
-    pub t_s: f64,
-    /// Mean pressure under the pad, Pa.
-    pub pressure_pa: f64,
-    /// Fabric thickness under the pad, m.
-    pub thickness_m: f64,
-}
-
-/// Thickness at pressure `p` by linear interpolation between the bracketing points
-/// (points in rising pressure); `None` outside their range.
-pub fn thickness_at(points: &[CompressionPoint], p: f64) -> Option<f64> {
-    points.windows(2).find_map(|w| {
-        let (a, b) = (w[0], w[1]);
-        if a.pressure_pa <= p && p <= b.pressure_pa && b.pressure_pa > a.pressure_pa {
-            let u = (p - a.pressure_pa) / (b.pressure_pa - a.pressure_pa);
-            Some(a.thickness_m + u * (b.thickness_m - a.thickness_m))
-        } else {
-            None
-        }
-    })
-}
-
-/// Median and 99th percentile of the tick times, µs (machine-dependent).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct TickTimes {
-    /// Median, µs.
-    pub median: f64,
-    /// 99th percentile, µs.
-    pub p99: f64,
-}
-
-/// Median and p99 (nearest rank) of `v`, which it sorts.
-pub fn median_p99(v: &mut [f64]) -> TickTimes {
-    v.sort_by(f64::total_cmp);
-    let q = |p: f64| {
-        v.get(((v.len() as f64 - 1.0) * p).round() as usize)
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
-    TickTimes {
-        median: q(0.5),
-        p99: q(0.99),
-    }
-}
-
-/// The summary of one finger.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FingerSummary {
-    /// Which finger.
-    pub name: FingerName,
-    /// What it did.
-    pub role: Role,
-    /// Ticks of the steady phase (see the module documentation).
-    pub steady_ticks: usize,
-    /// Mean normal force over the steady phase, N (0 with no steady ticks).
-    pub normal_n_mean: f64,
-    /// Mean tangential force magnitude over the steady phase, N.
-    pub tangential_n_mean: f64,
-    /// `tangential_n_mean / normal_n_mean` (0 without a normal force).
-    pub mu: f64,
-    /// Mean of the friction model's µ over the steady phase (0 with no steady ticks).
-    pub mu_model_mean: f64,
-    /// Stick → slip transitions.
-    pub slip_events: usize,
-    /// Slip → stick transitions.
-    pub stick_events: usize,
-    /// Largest normal force, N.
-    pub normal_n_max: f64,
-    /// Largest pad indentation, m.
-    pub indentation_m_max: f64,
-    /// Largest contact area, m².
-    pub area_m2_max: f64,
-    /// Energy the finger put into the contact by the end, J (Hannaford–Ryu observer).
-    pub energy_j_end: f64,
-    /// The observer's minimum over the run, J.
-    pub energy_j_min: f64,
-}
-
-/// Everything recorded for one finger.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct FingerRun {
-    /// The summary.
-    pub summary: FingerSummary,
-    /// Force of the cloth on the finger `(f_x, f_y, f_z)` per tick, N.
-    pub force_n: Vec<[f64; 3]>,
-    /// Pad indentation per tick, m.
-    pub indentation_m: Vec<f64>,
-    /// Contact area per tick, m².
-    pub area_m2: Vec<f64>,
-    /// The friction model's µ per tick.
-    pub mu: Vec<f64>,
-    /// Pad apex position per tick, m (the scripted trajectory).
-    pub apex_m: Vec<[f64; 3]>,
-    /// Friction events with their times (touch, release, stick → slip, slip → stick).
-    pub events: Vec<FrictionEvent>,
-}
-
-/// Pressure-map frames of the active finger.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PressureFrames {
-    /// The finger.
-    pub finger: FingerName,
-    /// Nodes per side of each map.
-    pub side: usize,
-    /// Node spacing, m (node `(i, j)` lies at `((i − side/2)·h, (j − side/2)·h)` from the
-    /// pad apex).
-    pub spacing_m: f64,
-    /// Interval between frames, s.
-    pub interval_s: f64,
-    /// Time of each frame, s.
-    pub t_s: Vec<f64>,
-    /// The maps, one after the other, row-major (`side²` values each), Pa.
-    pub pressure_pa: Vec<f64>,
-}
-
-/// The result of a scripted touch.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TouchRun {
-    /// The spec it ran.
-    pub spec: TouchSpec,
-    /// The fabric's name.
-    pub fabric: String,
-    /// Ticks run.
-    pub ticks: usize,
-    /// Time of each tick, s.
-    pub t_s: Vec<f64>,
-    /// Index then thumb.
-    pub fingers: Vec<FingerRun>,
-    /// Pressure–thickness points along the loading ramp of the active finger, in rising
-    /// pressure: the ramp's first tick (touching, zero pressure at the free thickness),
-    /// then the first tick at or above each log-spaced pressure level.
-    pub compression: Vec<CompressionPoint>,
-    /// Pressure-map frames.
-    pub frames: PressureFrames,
-    /// The observer's minimum over both fingers and the run, J.
-    pub passivity_min_j: f64,
-    /// Per-tick contact time of both fingers (machine-dependent; not part of the
-    /// bit-identity of a run).
-    pub tick_us: TickTimes,
-}
-
-/// The phases of a profile, as tick times.
-#[derive(Clone, Copy, Debug)]
-struct Plan {
-    p: TouchParams,
-    gesture: Gesture,
-    /// Free thickness: the pad touches when its apex is below it.
-    t_free: f64,
-    /// Apex height at the end of the ramp (hold height).
-    z_hold: f64,
-    pad: Pad,
-    layer: FabricLayer,
-    /// Start of the ramp, hold/slide, release; end.
-    t_ramp: f64,
-    t_hold: f64,
-    t_release: f64,
-}
-
-/// The phase a tick belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Phase {
-    Approach,
-    Ramp,
-    Hold,
-    Release,
-}
-
-impl Plan {
-    fn new(spec: &TouchSpec, pad: Pad, layer: FabricLayer) -> Plan {
-        let p = spec.params;
-        let t_free = layer.t_free;
-        let t_ramp = p.approach_s;
-        let t_hold = t_ramp + p.ramp_s;
-        let t_end = p.ticks() as f64 * p.tick_s;
-        let t_release = t_end - p.release_s;
-        let mut plan = Plan {
-            p,
-            gesture: spec.gesture,
-            t_free,
-            z_hold: t_free,
-            pad,
-            layer,
-            t_ramp,
-            t_hold,
-            t_release,
-        };
-        plan.z_hold = plan.hold_height();
-        plan
-    }
-
-    /// The hold's apex height: the quasi-static inverse of the stand balance for a
-    /// target force, `T_f − d` for a target depth.
-    fn hold_height(&self) -> f64 {
-        match self.p.target {
-            PressTarget::ForceN(f) => {
-                let pr = f / self.pad.area(f);
-                self.layer.thickness(pr) - self.pad.indentation(f)
-            }
-            PressTarget::DepthM(d) => self.t_free - d,
-        }
-    }
-
-    fn phase(&self, t: f64) -> Phase {
-        if t < self.t_ramp {
-            Phase::Approach
-        } else if t < self.t_hold {
-            Phase::Ramp
-        } else if t < self.t_release {
-            Phase::Hold
-        } else {
-            Phase::Release
-        }
-    }
-
-    /// Slide offset along x at time `t` (a triangle wave from the hold's start).
-    fn slide_x(&self, t: f64) -> f64 {
-        let (v, l) = (self.p.speed_m_s, self.p.stroke_m);
-        let d = v * (t.min(self.t_release) - self.t_hold).max(0.0);
-        let period = 2.0 * l;
-        let r = d - period * (d / period).floor();
-        if r <= l { r } else { period - r }
-    }
-
-    /// The active finger's pad apex at time `t`, relative to its (x, y).
-    fn active_apex(&self, t: f64) -> [f64; 3] {
-        let top = self.t_free + self.p.approach_height_m;
-        let x = if self.gesture == Gesture::Rub {
-            self.slide_x(t)
-        } else {
-            0.0
-        };
-        let z = match self.phase(t) {
-            Phase::Approach => top - (top - self.t_free) * (t / self.p.approach_s),
-            Phase::Ramp => {
-                let u = ((t - self.t_ramp) / self.p.ramp_s).min(1.0);
-                self.t_free + (self.z_hold - self.t_free) * u
-            }
-            Phase::Hold => self.z_hold,
-            Phase::Release => {
-                let u = ((t - self.t_release) / self.p.release_s).min(1.0);
-                self.z_hold + (top - self.z_hold) * u
-            }
-        };
-        [x, 0.0, z]
-    }
-}
-
-/// Per-finger state of the run.
-struct Lane {
-    name: FingerName,
-    role: Role,
-    xy: [f64; 2],
-    tip: Fingertip,
-    out: FingerRun,
-    prev_apex: [f64; 3],
-    energy: f64,
-    sums: [f64; 3],
-}
-
-fn lane(
-    name: FingerName,
-    spec: &TouchSpec,
-    xy: [f64; 2],
-    fabric: &Fabric,
-    ticks: usize,
-) -> Result<Lane, TouchError> {
-    let tip = Fingertip::new(spec.params.fingertip, fabric)?;
-    let role = spec.gesture.role(name);
-    let cap = spec.params.fingertip.friction.event_capacity;
-    Ok(Lane {
-        name,
-        role,
-        xy,
-        tip,
-        out: FingerRun {
-            summary: FingerSummary {
-                name,
-                role,
-                steady_ticks: 0,
-                normal_n_mean: 0.0,
-                tangential_n_mean: 0.0,
-                mu: 0.0,
-                mu_model_mean: 0.0,
-                slip_events: 0,
-                stick_events: 0,
-                normal_n_max: 0.0,
-                indentation_m_max: 0.0,
-                area_m2_max: 0.0,
-                energy_j_end: 0.0,
-                energy_j_min: 0.0,
-            },
-            force_n: Vec::with_capacity(ticks),
-            indentation_m: Vec::with_capacity(ticks),
-            area_m2: Vec::with_capacity(ticks),
-            mu: Vec::with_capacity(ticks),
-            apex_m: Vec::with_capacity(ticks),
-            events: Vec::with_capacity(cap),
-        },
-        prev_apex: [f64::NAN; 3],
-        energy: 0.0,
-        sums: [0.0; 3],
-    })
-}
-
-/// Runs a scripted touch on `fabric`.
-pub fn run(spec: &TouchSpec, fabric: &Fabric) -> Result<TouchRun, TouchError> {
-    let p = spec.params;
-    p.validate()?;
-    let Surface::Stand = spec.on;
-    let ticks = usize::try_from(p.ticks()).map_err(|_| TouchError::TooBig {
-        seconds: p.seconds,
-        finger_ticks: p.ticks() as f64 * 2.0,
-        limit: MAX_FINGER_TICKS,
-    })?;
-    let mut lanes = [
-        lane(FingerName::Index, spec, p.index_xy_m, fabric, ticks)?,
-        lane(FingerName::Thumb, spec, p.thumb_xy_m, fabric, ticks)?,
-    ];
-    let pad = *lanes[0].tip.pad();
-    let layer = *lanes[0].tip.stand().layer();
-    let plan = Plan::new(spec, pad, layer);
-    let side = lanes[0].tip.stand().grid_side();
-    // Frames: at frame_hz, at most MAX_FRAMES spread over the run.
-    let every = ((1.0 / (p.frame_hz * p.tick_s)).round() as usize)
-        .max(1)
-        .max(ticks.div_ceil(MAX_FRAMES));
-    let n_frames = ticks.div_ceil(every);
-    let mut frames = PressureFrames {
-        finger: FingerName::Index,
-        side,
-        spacing_m: lanes[0].tip.stand().params().grid_spacing_m,
-        interval_s: every as f64 * p.tick_s,
-        t_s: Vec::with_capacity(n_frames),
-        pressure_pa: Vec::with_capacity(n_frames * side * side),
-    };
-    // Compression levels: log-spaced from 1 Pa to beyond the largest pressure (1 MPa).
-    let per_decade = f64::from(p.compression_per_decade);
-    let n_levels = (6.0 * per_decade) as usize + 2;
-    // One more for the ramp's first tick.
-    let mut compression = Vec::with_capacity(n_levels + 1);
-    let mut next_level = 0usize;
-    let level = |k: usize| 10f64.powf(k as f64 / per_decade);
-    let mut t_s = Vec::with_capacity(ticks);
-    let mut times = vec![0.0f64; ticks];
-    for (k, slot) in times.iter_mut().enumerate() {
-        let t = k as f64 * p.tick_s;
-        t_s.push(t);
-        let active = plan.active_apex(t);
-        let idle_z = plan.t_free + p.approach_height_m;
-        let start = Instant::now();
-        let mut outs = [None, None];
-        for (o, l) in outs.iter_mut().zip(lanes.iter_mut()) {
-            let rel = match l.role {
-                Role::Active => active,
-                Role::Idle => [0.0, 0.0, idle_z],
-            };
-            let apex = [l.xy[0] + rel[0], l.xy[1] + rel[1], rel[2]];
-            let d = l.tip.pad().params().depth_m;
-            let u = ContactInput {
-                t_s: t,
-                dt_s: p.tick_s,
-                bone: [apex[0], apex[1], apex[2] + d],
-                normal: DOWN,
-            };
-            *o = Some((apex, l.tip.tick(&u)?));
-        }
-        *slot = start.elapsed().as_secs_f64() * 1e6;
-        let phase = plan.phase(t);
-        for (o, l) in outs.iter().zip(lanes.iter_mut()) {
-            let Some((apex, c)) = *o else { continue };
-            let f = c.force_n;
-            if k > 0 {
-                let dx = [
-                    apex[0] - l.prev_apex[0],
-                    apex[1] - l.prev_apex[1],
-                    apex[2] - l.prev_apex[2],
-                ];
-                l.energy -= f[0] * dx[0] + f[1] * dx[1] + f[2] * dx[2];
-            }
-            l.prev_apex = apex;
-            let s = &mut l.out.summary;
-            s.energy_j_min = s.energy_j_min.min(l.energy);
-            s.normal_n_max = s.normal_n_max.max(c.normal_n);
-            s.indentation_m_max = s.indentation_m_max.max(c.indentation_m);
-            s.area_m2_max = s.area_m2_max.max(c.area_m2);
-            let steady = l.role == Role::Active
-                && phase == Phase::Hold
-                && (plan.gesture == Gesture::Press || c.slipping);
-            if steady {
-                s.steady_ticks += 1;
-                l.sums[0] += c.normal_n;
-                l.sums[1] += c.tangential_n;
-                l.sums[2] += c.mu;
-            }
-            for e in l.tip.events().events() {
-                match e.kind {
-                    EventKind::StickToSlip => s.slip_events += 1,
-                    EventKind::SlipToStick => s.stick_events += 1,
-                    EventKind::Touch | EventKind::Release => {}
-                }
-                if l.out.events.len() < l.out.events.capacity() {
-                    l.out.events.push(*e);
-                }
-            }
-            l.tip.clear_events();
-            l.out.force_n.push(f);
-            l.out.indentation_m.push(c.indentation_m);
-            l.out.area_m2.push(c.area_m2);
-            l.out.mu.push(c.mu);
-            l.out.apex_m.push(apex);
-            if l.role == Role::Active && phase == Phase::Ramp {
-                let pr = c.mean_pressure_pa;
-                if compression.is_empty() || (next_level < n_levels && pr >= level(next_level)) {
-                    compression.push(CompressionPoint {
-                        t_s: t,
-                        pressure_pa: pr,
-                        thickness_m: c.thickness_m,
-                    });
-                    while next_level < n_levels && level(next_level) <= pr {
-                        next_level += 1;
-                    }
-                }
-            }
-            if l.name == frames.finger && k.is_multiple_of(every) {
-                frames.t_s.push(t);
-                frames
-                    .pressure_pa
-                    .extend_from_slice(l.tip.stand().pressure_map());
-            }
-        }
-    }
-    let mut passivity_min_j = 0.0f64;
-    let fingers = lanes
-        .into_iter()
-        .map(|mut l| {
-            let s = &mut l.out.summary;
-            if s.steady_ticks > 0 {
-                let n = s.steady_ticks as f64;
-                s.normal_n_mean = l.sums[0] / n;
-                s.tangential_n_mean = l.sums[1] / n;
-                s.mu_model_mean = l.sums[2] / n;
-                if s.normal_n_mean > 0.0 {
-                    s.mu = s.tangential_n_mean / s.normal_n_mean;
-                }
-            }
-            s.energy_j_end = l.energy;
-            passivity_min_j = passivity_min_j.min(s.energy_j_min);
-            l.out
-        })
-        .collect();
-    Ok(TouchRun {
-        spec: *spec,
-        fabric: fabric.name.clone(),
-        ticks,
-        t_s,
-        fingers,
-        compression,
-        frames,
-        passivity_min_j,
-        tick_us: median_p99(&mut times),
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use haptex_fabric::{KesKey, Library};
-
-    fn fabric() -> Fabric {
-        Library::embedded()
-            .and_then(|l| l.get("royal-target"))
-            .unwrap_or_else(|e| panic!("{e}"))
-    }
-
-    fn spec(g: Gesture, seconds: f64) -> TouchSpec {
-        TouchSpec {
-            gesture: g,
-            on: Surface::Stand,
-            params: TouchParams {
-                seconds,
-                ..TouchParams::default()
-            },
-        }
-    }
-
-    #[test]
-    fn same_spec_gives_bit_identical_runs() {
-        let f = fabric();
-        for g in Gesture::ALL {
-            let s = spec(g, 2.0);
-            let mut a = run(&s, &f).unwrap_or_else(|e| panic!("{e}"));
-            let mut b = run(&s, &f).unwrap_or_else(|e| panic!("{e}"));
-            a.tick_us = TickTimes::default();
-            b.tick_us = TickTimes::default();
-            assert_eq!(a, b, "{g:?}");
-            let bits = |r: &TouchRun| -> Vec<u64> {
-                r.fingers[0]
-                    .force_n
-                    .iter()
-                    .flatten()
-                    .map(|v| v.to_bits())
-                    .collect()
-            };
-            assert_eq!(bits(&a), bits(&b));
-        }
-    }
-
-    #[test]
-    fn a_press_reaches_its_target_and_follows_the_kes_curve() {
-        let f = fabric();
-        let r = run(&spec(Gesture::Press, 2.0), &f).unwrap_or_else(|e| panic!("{e}"));
-        let s = r.fingers[0].summary;
-        assert!((s.normal_n_mean - 1.0).abs() < 1e-6, "{}", s.normal_n_mean);
-        assert_eq!(r.fingers[1].summary.normal_n_max, 0.0, "the thumb is idle");
-        let t0 = f.value(KesKey::T0) * 1e-3;
-        let tm = f.value(KesKey::Tm) * 1e-3;
-        let p0 = haptex_fabric::units::gf_per_cm2_to_pa(0.5);
-        let pm = haptex_fabric::units::gf_per_cm2_to_pa(50.0);
-        let a = thickness_at(&r.compression, p0).unwrap_or(f64::NAN);
-        let b = thickness_at(&r.compression, pm).unwrap_or(f64::NAN);
-        assert!((a - t0).abs() < 0.05 * (t0 - tm), "{a} vs {t0}");
-        assert!((b - tm).abs() < 0.05 * (t0 - tm), "{b} vs {tm}");
-        assert!(r.passivity_min_j >= 0.0);
-        assert_eq!(r.frames.t_s.len(), 50);
-    }
-
-    #[test]
-    fn bad_specs_name_their_value() {
-        let f = fabric();
-        let mut s = spec(Gesture::Press, f64::NAN);
-        let e = run(&s, &f).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("NaN"), "{e}");
-        s.params.seconds = 1e300;
-        let e = run(&s, &f).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("1e300") && e.contains("limit"), "{e}");
-        s.params.seconds = 2.0;
-        s.params.speed_m_s = -1.0;
-        let e = run(&s, &f).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("speed_m_s = -1"), "{e}");
-        assert!(matches!(
-            Surface::parse("suspended"),
-            Err(TouchError::NotYet { .. })
-        ));
-        assert!(matches!(
-            Gesture::parse("wiggle"),
-            Err(TouchError::Unknown { .. })
-        ));
-    }
 }

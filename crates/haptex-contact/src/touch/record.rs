@@ -1,0 +1,150 @@
+//! The typed result of a scripted touch: per-finger series and summaries, compression
+//! samples, pressure frames, tick times.
+
+use super::{FingerName, Role, TouchSpec};
+use crate::friction::FrictionEvent;
+use serde::Serialize;
+
+/// One point of the pressure–thickness relation under the pad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CompressionPoint {
+    /// Time of the tick, s.
+    pub t_s: f64,
+    /// Mean pressure under the pad, Pa.
+    pub pressure_pa: f64,
+    /// Fabric thickness under the pad, m.
+    pub thickness_m: f64,
+}
+
+/// Thickness at pressure `p` by linear interpolation between the bracketing points
+/// (points in rising pressure); `None` outside their range.
+pub fn thickness_at(points: &[CompressionPoint], p: f64) -> Option<f64> {
+    points.windows(2).find_map(|w| {
+        let (a, b) = (w[0], w[1]);
+        if a.pressure_pa <= p && p <= b.pressure_pa && b.pressure_pa > a.pressure_pa {
+            let u = (p - a.pressure_pa) / (b.pressure_pa - a.pressure_pa);
+            Some(a.thickness_m + u * (b.thickness_m - a.thickness_m))
+        } else {
+            None
+        }
+    })
+}
+
+/// Median and 99th percentile of the tick times, µs (machine-dependent).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TickTimes {
+    /// Median, µs.
+    pub median: f64,
+    /// 99th percentile, µs.
+    pub p99: f64,
+}
+
+/// Median and p99 (nearest rank) of `v`, which it sorts.
+pub fn median_p99(v: &mut [f64]) -> TickTimes {
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        v.get(((v.len() as f64 - 1.0) * p).round() as usize)
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    TickTimes {
+        median: q(0.5),
+        p99: q(0.99),
+    }
+}
+
+/// The summary of one finger.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FingerSummary {
+    /// Which finger.
+    pub name: FingerName,
+    /// What it did.
+    pub role: Role,
+    /// Ticks of the steady phase (see the module documentation).
+    pub steady_ticks: usize,
+    /// Mean normal force over the steady phase, N (0 with no steady ticks).
+    pub normal_n_mean: f64,
+    /// Mean tangential force magnitude over the steady phase, N.
+    pub tangential_n_mean: f64,
+    /// `tangential_n_mean / normal_n_mean` (0 without a normal force).
+    pub mu: f64,
+    /// Mean of the friction model's µ over the steady phase (0 with no steady ticks).
+    pub mu_model_mean: f64,
+    /// Stick → slip transitions.
+    pub slip_events: usize,
+    /// Slip → stick transitions.
+    pub stick_events: usize,
+    /// Largest normal force, N.
+    pub normal_n_max: f64,
+    /// Largest pad indentation, m.
+    pub indentation_m_max: f64,
+    /// Largest contact area, m².
+    pub area_m2_max: f64,
+    /// Energy the finger put into the contact by the end, J (Hannaford–Ryu observer).
+    pub energy_j_end: f64,
+    /// The observer's minimum over the run, J.
+    pub energy_j_min: f64,
+}
+
+/// Everything recorded for one finger.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FingerRun {
+    /// The summary.
+    pub summary: FingerSummary,
+    /// Force of the cloth on the finger `(f_x, f_y, f_z)` per tick, N.
+    pub force_n: Vec<[f64; 3]>,
+    /// Pad indentation per tick, m.
+    pub indentation_m: Vec<f64>,
+    /// Contact area per tick, m².
+    pub area_m2: Vec<f64>,
+    /// The friction model's µ per tick.
+    pub mu: Vec<f64>,
+    /// Pad apex position per tick, m (the scripted trajectory).
+    pub apex_m: Vec<[f64; 3]>,
+    /// Friction events with their times (touch, release, stick → slip, slip → stick).
+    pub events: Vec<FrictionEvent>,
+}
+
+/// Pressure-map frames of the active finger.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PressureFrames {
+    /// The finger.
+    pub finger: FingerName,
+    /// Nodes per side of each map.
+    pub side: usize,
+    /// Node spacing, m (node `(i, j)` lies at `((i − side/2)·h, (j − side/2)·h)` from the
+    /// pad apex).
+    pub spacing_m: f64,
+    /// Interval between frames, s.
+    pub interval_s: f64,
+    /// Time of each frame, s.
+    pub t_s: Vec<f64>,
+    /// The maps, one after the other, row-major (`side²` values each), Pa.
+    pub pressure_pa: Vec<f64>,
+}
+
+/// The result of a scripted touch.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TouchRun {
+    /// The spec it ran.
+    pub spec: TouchSpec,
+    /// The fabric's name.
+    pub fabric: String,
+    /// Ticks run.
+    pub ticks: usize,
+    /// Time of each tick, s.
+    pub t_s: Vec<f64>,
+    /// Index then thumb.
+    pub fingers: Vec<FingerRun>,
+    /// Pressure–thickness points along the loading ramp of the active finger, in rising
+    /// pressure: the ramp's first tick (touching, zero pressure at the free thickness),
+    /// then the first tick at or above each log-spaced pressure level.
+    pub compression: Vec<CompressionPoint>,
+    /// Pressure-map frames.
+    pub frames: PressureFrames,
+    /// The observer's minimum over both fingers and the run, J.
+    pub passivity_min_j: f64,
+    /// Per-tick contact time of both fingers (machine-dependent; not part of the
+    /// bit-identity of a run).
+    pub tick_us: TickTimes,
+}

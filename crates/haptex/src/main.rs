@@ -39,6 +39,9 @@ enum Command {
     /// Simulate the paper's scene: a square cloth on a horizontal stand settling under
     /// gravity at 25 Hz (the large-scale model).
     Cloth(cmd::cloth::ClothArgs),
+    /// Scripted fingertip gestures (press, rub) on the cloth lying on the stand: the force
+    /// on each finger at 1 kHz, compression under the pad, stick/slip events.
+    Touch(cmd::touch::TouchArgs),
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -48,6 +51,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Identify(a) => cmd::identify::run_cmd(&a),
         Command::Fabric(a) => cmd::fabric::run_cmd(&a),
         Command::Cloth(a) => cmd::cloth::run_cmd(&a),
+        Command::Touch(a) => cmd::touch::run_cmd(&a),
     }
 }
 

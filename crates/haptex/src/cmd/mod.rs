@@ -6,3 +6,4 @@ pub mod design;
 pub mod fabric;
 pub mod fieldtest;
 pub mod identify;
+pub mod touch;

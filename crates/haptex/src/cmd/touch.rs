@@ -1,0 +1,415 @@
+//! `haptex touch`: scripted fingertip gestures on the cloth (press and rub on the cloth
+//! lying on the stand, for now), with the force on each finger at every tick.
+
+use crate::cmd::fabric::resolve;
+use crate::output::{MdTable, Staged, emit};
+use crate::plot::{Series, xy_svg};
+use anyhow::{Context, Result, bail};
+use haptex_contact::touch::{
+    self, CompressionPoint, FingerSummary, Gesture, PressTarget, Role, Surface, TickTimes,
+    TouchParams, TouchRun, TouchSpec, thickness_at,
+};
+use haptex_fabric::units::gf_per_cm2_to_pa;
+use haptex_fabric::{Fabric, KesKey, Material};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Options of `haptex touch`.
+#[derive(Debug, clap::Args)]
+pub struct TouchArgs {
+    /// Fabric name or file (default: royal-target, a woven cotton/polyester).
+    #[arg(long, default_value = "royal-target")]
+    pub fabric: String,
+    /// The gesture: press or rub (pinch and stretch: not yet).
+    #[arg(long, value_parser = gesture)]
+    pub gesture: Gesture,
+    /// Where: stand (the cloth lying on the stand; suspended: not yet).
+    #[arg(long, default_value = "stand", value_parser = surface)]
+    pub on: Surface,
+    /// Total virtual time of the gesture, s (default 3; at least approach + ramp +
+    /// release + 0.1 s = 1 s).
+    #[arg(long, value_parser = seconds, allow_negative_numbers = true)]
+    pub seconds: Option<f64>,
+    /// As JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write forces.csv, events.csv, pressure.csv, summary.json and SVG plots into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write into a non-empty --out directory (its files of the same names are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn gesture(s: &str) -> std::result::Result<Gesture, String> {
+    Gesture::parse(s).map_err(|e| e.to_string())
+}
+
+fn surface(s: &str) -> std::result::Result<Surface, String> {
+    Surface::parse(s).map_err(|e| e.to_string())
+}
+
+/// `--seconds`: a number, then the library's own rule (`TouchParams::validate`).
+fn seconds(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number ({e})"))?;
+    TouchParams {
+        seconds: v,
+        ..TouchParams::default()
+    }
+    .validate()
+    .map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
+/// The KES-F check of a press: the thickness under the pad at the KES-F pressures.
+#[derive(Debug, Serialize)]
+struct KesCheck {
+    /// T0 of the fabric file, m (thickness at 0.5 gf/cm²).
+    t0_m: f64,
+    /// TM of the fabric file, m (thickness at 50 gf/cm²).
+    tm_m: f64,
+    /// Thickness under the pad at 0.5 gf/cm², m (interpolated along the loading ramp).
+    at_p0_m: Option<f64>,
+    /// Thickness under the pad at 50 gf/cm², m.
+    at_pm_m: Option<f64>,
+    /// Relative errors against T0 and TM.
+    t0_rel_err: Option<f64>,
+    tm_rel_err: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Frames {
+    count: usize,
+    interval_s: f64,
+    side: usize,
+    spacing_m: f64,
+}
+
+/// The summary of a run (`--json`, summary.json).
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    gesture: &'static str,
+    on: &'static str,
+    fabric: &'a str,
+    seconds: f64,
+    tick_s: f64,
+    ticks: usize,
+    target: PressTarget,
+    /// Both fingers' contact work per tick, µs (machine-dependent).
+    tick_us: TickTimes,
+    fingers: &'a [FingerSummary],
+    compression: &'a [CompressionPoint],
+    kes_compression: KesCheck,
+    /// Minimum over the run of the energy the fingers put into the contact (Hannaford–Ryu
+    /// observer on the contact element; there is no LSM coupling on the stand).
+    passivity_min_j: f64,
+    frames: Frames,
+}
+
+fn kes_check(f: &Fabric, c: &[CompressionPoint]) -> KesCheck {
+    let t0 = f.value(KesKey::T0) * 1e-3;
+    let tm = f.value(KesKey::Tm) * 1e-3;
+    let a = thickness_at(c, gf_per_cm2_to_pa(0.5));
+    let b = thickness_at(c, gf_per_cm2_to_pa(50.0));
+    KesCheck {
+        t0_m: t0,
+        tm_m: tm,
+        at_p0_m: a,
+        at_pm_m: b,
+        t0_rel_err: a.map(|a| (a - t0) / t0),
+        tm_rel_err: b.map(|b| (b - tm) / tm),
+    }
+}
+
+/// Run `haptex touch`.
+pub fn run_cmd(a: &TouchArgs) -> Result<()> {
+    if let Some(dir) = &a.out {
+        let non_empty = std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(false);
+        if non_empty && !a.force {
+            bail!(
+                "--out {}: the directory is not empty (use --force to write into it)",
+                dir.display()
+            );
+        }
+    }
+    let fabric = resolve(&a.fabric).with_context(|| format!("--fabric {:?}", a.fabric))?;
+    let defaults = TouchParams::default();
+    let spec = TouchSpec {
+        gesture: a.gesture,
+        on: a.on,
+        params: TouchParams {
+            seconds: a.seconds.unwrap_or(defaults.seconds),
+            ..defaults
+        },
+    };
+    let r = touch::run(&spec, &fabric).with_context(|| format!("--fabric {:?}", a.fabric))?;
+    let sums: Vec<FingerSummary> = r.fingers.iter().map(|f| f.summary).collect();
+    let p = &spec.params;
+    let summary = Summary {
+        gesture: spec.gesture.name(),
+        on: spec.on.name(),
+        fabric: &fabric.name,
+        seconds: p.seconds,
+        tick_s: p.tick_s,
+        ticks: r.ticks,
+        target: p.target,
+        tick_us: r.tick_us,
+        fingers: &sums,
+        compression: &r.compression,
+        kes_compression: kes_check(&fabric, &r.compression),
+        passivity_min_j: r.passivity_min_j,
+        frames: Frames {
+            count: r.frames.t_s.len(),
+            interval_s: r.frames.interval_s,
+            side: r.frames.side,
+            spacing_m: r.frames.spacing_m,
+        },
+    };
+    let json = serde_json::to_string_pretty(&summary)?;
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &fabric, &r, &json)?;
+    }
+    if a.json {
+        return emit(&format!("{json}\n"));
+    }
+    emit(&render(&summary))
+}
+
+fn profile_line(s: &Summary) -> String {
+    let p = TouchParams::default();
+    let target = match s.target {
+        PressTarget::ForceN(f) => format!("a normal force of {f} N"),
+        PressTarget::DepthM(d) => format!("a depth of {} mm", d * 1e3),
+    };
+    let slide = if s.gesture == "rub" {
+        format!(
+            ", slide along x at {} mm/s over {} mm and back (repeated)",
+            p.speed_m_s * 1e3,
+            p.stroke_m * 1e3
+        )
+    } else {
+        ", hold".to_string()
+    };
+    format!(
+        "Index finger driven by position at {} Hz for {} s: approach from {} mm above the cloth in {} s, ramp at constant speed to {target} in {} s{slide}, release in {} s. Thumb: idle, held {} mm above the cloth {} mm from the index (pinch and stretch will use it).",
+        1.0 / s.tick_s,
+        s.seconds,
+        p.approach_height_m * 1e3,
+        p.approach_s,
+        p.ramp_s,
+        p.release_s,
+        p.approach_height_m * 1e3,
+        (p.thumb_xy_m[0] - p.index_xy_m[0]).hypot(p.thumb_xy_m[1] - p.index_xy_m[1]) * 1e3,
+    )
+}
+
+fn opt_mm(v: Option<f64>) -> String {
+    v.map(|v| format!("{:.4}", v * 1e3))
+        .unwrap_or_else(|| "not reached".into())
+}
+
+fn opt_pct(v: Option<f64>) -> String {
+    v.map(|v| format!("{:+.3} %", 100.0 * v))
+        .unwrap_or_else(|| "—".into())
+}
+
+fn render(s: &Summary) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# HAPTEX touch: {} on {} (the cloth lying on the stand)\n",
+        s.gesture, s.fabric
+    );
+    let _ = writeln!(out, "{}\n", profile_line(s));
+    let mut t = MdTable::new(&[
+        "finger",
+        "role",
+        "steady ticks",
+        "normal mean (N)",
+        "tangential mean (N)",
+        "µ = tangential/normal",
+        "model µ mean",
+        "stick→slip events",
+        "max indentation (mm)",
+        "max area (mm²)",
+        "energy into the contact at the end (mJ)",
+    ]);
+    for f in s.fingers {
+        t.row([
+            f.name.name().to_string(),
+            match f.role {
+                Role::Active => "active".to_string(),
+                Role::Idle => "idle".to_string(),
+            },
+            f.steady_ticks.to_string(),
+            format!("{:.4}", f.normal_n_mean),
+            format!("{:.4}", f.tangential_n_mean),
+            format!("{:.4}", f.mu),
+            format!("{:.4}", f.mu_model_mean),
+            f.slip_events.to_string(),
+            format!("{:.4}", f.indentation_m_max * 1e3),
+            format!("{:.3}", f.area_m2_max * 1e6),
+            format!("{:.4}", f.energy_j_end * 1e3),
+        ]);
+    }
+    out.push_str(t.render());
+    let _ = writeln!(
+        out,
+        "\nSteady phase: the hold of a press; the slipping ticks of a rub's slide.\n"
+    );
+    let _ = writeln!(out, "## Compression under the pad against KES-F\n");
+    let k = &s.kes_compression;
+    let mut c = MdTable::new(&[
+        "KES-F point",
+        "pressure (Pa)",
+        "fabric file (mm)",
+        "under the pad (mm)",
+        "error",
+    ]);
+    c.row([
+        "T0 at 0.5 gf/cm²".to_string(),
+        format!("{:.2}", gf_per_cm2_to_pa(0.5)),
+        format!("{:.4}", k.t0_m * 1e3),
+        opt_mm(k.at_p0_m),
+        opt_pct(k.t0_rel_err),
+    ]);
+    c.row([
+        "TM at 50 gf/cm²".to_string(),
+        format!("{:.1}", gf_per_cm2_to_pa(50.0)),
+        format!("{:.4}", k.tm_m * 1e3),
+        opt_mm(k.at_pm_m),
+        opt_pct(k.tm_rel_err),
+    ]);
+    out.push_str(c.render());
+    let _ = writeln!(
+        out,
+        "\n{} points along the loading ramp ({} per decade of pressure); the thickness at a KES-F pressure is interpolated between the two bracketing ticks.\n",
+        s.compression.len(),
+        TouchParams::default().compression_per_decade
+    );
+    let _ = writeln!(
+        out,
+        "Passivity observer (Hannaford–Ryu, energy the fingers put into the contact element; no LSM coupling on the stand): minimum {:.6e} J.",
+        s.passivity_min_j
+    );
+    let _ = writeln!(
+        out,
+        "Pressure frames: {} of the index at {} s intervals, {}×{} nodes at {} mm.",
+        s.frames.count,
+        s.frames.interval_s,
+        s.frames.side,
+        s.frames.side,
+        s.frames.spacing_m * 1e3
+    );
+    let _ = writeln!(
+        out,
+        "Contact tick time (both fingers) median / p99: {:.3} / {:.3} µs",
+        s.tick_us.median, s.tick_us.p99
+    );
+    out
+}
+
+fn write_outputs(target: &Path, fabric: &Fabric, r: &TouchRun, json: &str) -> Result<()> {
+    let stage = Staged::new(target)?;
+    let (ix, th) = (&r.fingers[0], &r.fingers[1]);
+    let mut csv =
+        String::from("t_s,index_fx_n,index_fy_n,index_fz_n,thumb_fx_n,thumb_fy_n,thumb_fz_n\n");
+    for (k, t) in r.t_s.iter().enumerate() {
+        let (a, b) = (ix.force_n[k], th.force_n[k]);
+        let _ = writeln!(
+            csv,
+            "{t},{},{},{},{},{},{}",
+            a[0], a[1], a[2], b[0], b[1], b[2]
+        );
+    }
+    stage.write("forces.csv", &csv)?;
+    let mut ev = String::from("t_s,finger,event\n");
+    for f in &r.fingers {
+        for e in &f.events {
+            let _ = writeln!(ev, "{},{},{:?}", e.t_s, f.summary.name.name(), e.kind);
+        }
+    }
+    stage.write("events.csv", &ev)?;
+    let fr = &r.frames;
+    let mut pm = String::from("t_s,finger,x_m,y_m,pressure_pa\n");
+    let n = fr.side * fr.side;
+    let half = (fr.side / 2) as f64;
+    for (i, t) in fr.t_s.iter().enumerate() {
+        for (j, &v) in fr.pressure_pa[i * n..(i + 1) * n].iter().enumerate() {
+            if v > 0.0 {
+                let x = ((j / fr.side) as f64 - half) * fr.spacing_m;
+                let y = ((j % fr.side) as f64 - half) * fr.spacing_m;
+                let _ = writeln!(pm, "{t},{},{x},{y},{v}", fr.finger.name());
+            }
+        }
+    }
+    stage.write("pressure.csv", &pm)?;
+    stage.write("summary.json", format!("{json}\n"))?;
+    // Force against time: at most ~1000 points per curve.
+    let every = r.ticks.div_ceil(1000).max(1);
+    let mut series = Vec::new();
+    for f in &r.fingers {
+        let name = f.summary.name.name();
+        let pick = |g: &dyn Fn(&[f64; 3]) -> f64| -> Vec<(f64, f64)> {
+            r.t_s
+                .iter()
+                .zip(&f.force_n)
+                .step_by(every)
+                .map(|(&t, v)| (t, g(v)))
+                .collect()
+        };
+        series.push(Series {
+            label: format!("{name} normal"),
+            points: pick(&|v| v[2]),
+        });
+        series.push(Series {
+            label: format!("{name} tangential"),
+            points: pick(&|v| v[0].hypot(v[1])),
+        });
+    }
+    xy_svg(
+        &stage.dir().join("forces.svg"),
+        "Force on each finger",
+        "t (s)",
+        "force (N)",
+        &series,
+        false,
+    )?;
+    let law = Material::from_fabric(fabric).compression;
+    let kes: Vec<(f64, f64)> = (0..=40)
+        .map(|i| {
+            let t = law.t0 - (law.t0 - law.tm) * f64::from(i) / 40.0;
+            (law.pressure(t, true), t * 1e3)
+        })
+        .collect();
+    let pts: Vec<(f64, f64)> = r
+        .compression
+        .iter()
+        .filter(|c| c.pressure_pa >= law.p0 * 0.5)
+        .map(|c| (c.pressure_pa, c.thickness_m * 1e3))
+        .collect();
+    xy_svg(
+        &stage.dir().join("compression.svg"),
+        "Thickness under the pad against the KES-F compression curve",
+        "pressure (Pa)",
+        "thickness (mm)",
+        &[
+            Series {
+                label: "under the pad (loading ramp)".into(),
+                points: pts,
+            },
+            Series {
+                label: "KES-F loading curve (T0, TM, LC)".into(),
+                points: kes,
+            },
+        ],
+        true,
+    )?;
+    stage.commit()
+}

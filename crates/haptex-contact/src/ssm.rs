@@ -1,2 +1,992 @@
-//! The small-scale model (SSM): the patch of cloth under a fingertip on the suspended
-//! cloth, at 1 kHz, coupled to the LSM. (Being built; see issue 12.)
+//! The small-scale model (SSM): the patch of cloth under one fingertip on the suspended
+//! cloth, stepped at 1 kHz, coupled to the large-scale model (LSM, 25 Hz).
+//!
+//! # The patch
+//! A square of `m × m` nodes, spacing `h ≤ 1 mm`, half-width `R_p` ([`SsmParams`]),
+//! centred at `(c_x, c_y)` in the cloth's rest plane; `R_p` must reach at least twice the
+//! contact radius `a(F) = √(A(F)/π)` at the largest force the patch is sized for
+//! ([`SsmParams::max_force_n`]). Its unknown is the height `w_ij` of each node (the
+//! in-plane motion of the patch is not modelled).
+//!
+//! **Membrane law.** The anisotropic membrane equation under the tensions `T_x` (warp)
+//! and `T_y` (weft), N/m, in the five-point form with nodal forces `f_ij`, N:
+//!
+//! `T_x (w_E + w_W − 2w) + T_y (w_N + w_S − 2w) + f = 0`.
+//!
+//! The tensions come from the LSM: the strains `ε_x, ε_y` of the LSM cell under the
+//! finger give `T⁰ = T_L(ε)` (the fabric's KES-F loading curve,
+//! [`haptex_fabric::material::Tensile::loading`]) and the tangent `K_t = dT_L/dε`; the
+//! patch's own stretch adds a Berger-type uniform term,
+//! `T = max(T⁰ + K_t ε_loc, T_min)`, `ε_loc = mean over the patch of ½ (∂w_loc/∂x)²`
+//! (for `x`; `y` alike), with `w_loc = F g` the part of the deflection due to the pad
+//! load (below). Shear stiffness does not enter the out-of-plane equation of a
+//! prestressed membrane; bending is left out (a documented simplification: for the
+//! fabrics shipped, `B/(T R_p²)` is small against 1 at the press tensions).
+//!
+//! **Linearity in the pad force.** With the boundary heights and the tensions given, the
+//! deflection splits exactly into `w = u + F g`: `u` is the membrane's response to the
+//! boundary heights without load (boundary = the LSM, below), `g` the response to a unit
+//! downward pad load with zero boundary (nodal forces `−p_ij`, the pad's pressure
+//! weights). Both are relaxed by a fixed number of SOR sweeps per tick, warm-started
+//! from the previous tick (a fixed budget; they converge over successive ticks).
+//!
+//! # The pad on the patch
+//! The pad's pressure is the inverted paraboloid of [`crate::stand`] over the contact
+//! radius `a(F)`; as nodal weights `p_ij ∝ max(0, 1 − r²/a²)`, `Σ p_ij = 1` (the radius
+//! from the previous tick's force, floored at `1.5 h`: a one-tick lag). The cloth height
+//! under the pad is the work-conjugate mean `z_c = Σ p_ij w_ij`, the pad indentation
+//! `δ = z_c − z_a` (`z_a` the undeformed pad apex, `bone + d n`) and the force the pad's
+//! exponential law `F = P(δ) = (k₀/b)(e^{bδ} − 1)` ([`crate::pad`]). The compression of
+//! the fabric's thickness under the pad is ignored on the suspended cloth: the pad
+//! (≈ 1.3 N/mm at 1 N) and the membrane (≈ 0.1–1 N/mm) are in series with it, and the
+//! stand's model shows the thickness change is a few tenths of a millimetre at 1 N
+//! (approximation; it matters on the stand, where nothing else yields).
+//!
+//! # The coupling to the LSM (an intermediate representation)
+//! The patch's boundary follows the LSM: at each LSM step `k` the boundary heights
+//! `z_b^k` are interpolated (bilinearly on the LSM grid, at the rest coordinates) from the
+//! LSM's positions; between steps the SSM blends the last two frames,
+//! `z_b(s) = (1 − s) z_b^{k−1} + s z_b^k`, `s = (t − t_k)/h_LSM ∈ [0, 1]` (a one-step
+//! lag, as in Cavusoglu & Tendick's local model refreshed at the slow rate). The LSM state
+//! `k` was computed under the averaged force `F̄_app(s)` (blended alike). Between LSM steps
+//! the rest of the cloth answers through its linearised static stiffness at the patch,
+//! `K_r` ([`haptex_cloth::lsm::Cloth::region_stiffness`] of the LSM nodes that carry the
+//! finger's force): the boundary moves rigidly by
+//!
+//! `Δu_b = K_r⁻¹ (f − f_app)`, `f = (−F_t, −F)` the force on the cloth,
+//!
+//! which is the patch in series with the LSM's region compliance `C = K_r⁻¹` (only its
+//! `zz` entry moves the membrane, whose unknowns are heights). Since a rigid shift of the
+//! boundary shifts `u` by the same amount, the pad contact becomes one scalar equation:
+//!
+//! `F = P(δ(F))`, `δ(F) = z_u + C_zz F_app − z_a − (C_zz + c_p) F`,
+//! `z_u = Σ p u`, `c_p = −Σ p g > 0` (the patch's compliance under the pad),
+//!
+//! solved by a fixed number of safeguarded Newton steps on the bracket `[0, P(δ(0))]`
+//! (`F − P(δ(F))` is increasing). So at 1 kHz the force sees the whole cloth's compliance
+//! `C_zz + c_p`, not only the patch's. At the static fixed point `F = F̄_app` and the
+//! correction vanishes: the static answer does not depend on `K_r`, only the 1 kHz
+//! response between LSM steps does.
+//!
+//! **Back to the LSM.** The force on the cloth averaged over each LSM step,
+//! `f̄ = (1/N) Σ f`, goes to the four LSM nodes of the cell under the finger with their
+//! bilinear weights ([`haptex_cloth::lsm::Cloth::set_force`]); the LSM steps; its new
+//! region state gives the next boundary frame and tensions, and `K_r` is refreshed every
+//! [`CouplingParams::stiffness_every`] steps.
+//!
+//! **No double counting.** The patch replaces the LSM inside `R_p`: its boundary values
+//! are read at distance `R_p` from the finger, so the LSM's (coarse, under-resolved)
+//! deflection right at the loaded nodes does not enter `z_c` as long as `R_p` is at least
+//! the LSM's node spacing ([`Coupling::new`] checks it).
+//!
+//! # What is approximated
+//! - The patch is a linear membrane in the heights only, with uniform tensions (from one
+//!   LSM cell, plus the Berger term); the true tension grows towards the load.
+//! - No bending, no through-thickness compression, no in-plane motion in the patch; the
+//!   LSM's in-plane motion is ignored when reading the boundary (rest coordinates).
+//! - The boundary moves rigidly by `C_zz (F_app − F)` between LSM steps (the mean of the
+//!   region, not a shape).
+//! - The pressure weights lag one tick; the SOR fields converge over ticks, not within one.
+//! - The tangential friction force goes back to the LSM but does not move the patch.
+
+// Loops over the coordinates and axes index several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
+use crate::error::ContactError;
+use crate::friction::{Friction, FrictionInput, FrictionParams, FrictionState, SkinMu};
+use crate::pad::{Pad, PadParams};
+use haptex_cloth::lsm::{Cloth, LsmError, NodeId};
+use haptex_fabric::material::{Material, Tensile};
+use thiserror::Error;
+
+/// Errors of the SSM and its coupling; every message names the value.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SsmError {
+    /// A parameter is out of range.
+    #[error("ssm.{name} = {value}: must be {range}")]
+    Param {
+        /// Field name.
+        name: &'static str,
+        /// The value.
+        value: f64,
+        /// The range in words.
+        range: &'static str,
+    },
+    /// The patch resolution needs more node updates per tick than the budget holds.
+    #[error(
+        "ssm patch of {nodes} nodes × {sweeps} sweeps × 2 fields = {updates} node updates per tick: over the budget of {budget}"
+    )]
+    Budget {
+        /// Nodes of the patch.
+        nodes: usize,
+        /// SOR sweeps per tick.
+        sweeps: u32,
+        /// Node updates per tick.
+        updates: usize,
+        /// The budget.
+        budget: usize,
+    },
+    /// The patch does not reach twice the contact radius at the largest force.
+    #[error(
+        "ssm.half_width_m = {half_width_m}: below twice the contact radius {radius_m} m at max_force_n"
+    )]
+    Coverage {
+        /// The patch half-width, m.
+        half_width_m: f64,
+        /// The contact radius at the largest force, m.
+        radius_m: f64,
+    },
+    /// An input is NaN or infinite.
+    #[error("ssm input {field} = {value}: must be finite")]
+    NonFinite {
+        /// The field.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The finger is off the patch (or the patch off the cloth).
+    #[error("ssm: point ({x}, {y}) m is off the {what}")]
+    Off {
+        /// x, m.
+        x: f64,
+        /// y, m.
+        y: f64,
+        /// `patch` or `cloth`.
+        what: &'static str,
+    },
+    /// The LSM's node spacing exceeds the patch half-width (the patch would not replace
+    /// the loaded LSM nodes).
+    #[error("lsm node spacing {lsm_spacing_m} m exceeds the ssm patch half-width {half_width_m} m")]
+    Spacing {
+        /// LSM spacing, m.
+        lsm_spacing_m: f64,
+        /// Patch half-width, m.
+        half_width_m: f64,
+    },
+    /// The region stiffness of the LSM could not be inverted.
+    #[error("lsm region stiffness is singular (determinant {det})")]
+    Singular {
+        /// Its determinant.
+        det: f64,
+    },
+    /// A contact block rejected its input or parameters.
+    #[error(transparent)]
+    Contact(#[from] ContactError),
+    /// The LSM rejected a request.
+    #[error(transparent)]
+    Lsm(#[from] LsmError),
+}
+
+/// Parameters of the patch (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SsmParams {
+    /// Node spacing `h`, m. Default 1 mm (the issue's ≤ 1 mm). In (0.2, 1] mm.
+    pub spacing_m: f64,
+    /// Half-width `R_p`, m. Default 10 mm: twice the contact radius at 2.8 N with the
+    /// default pad (and one LSM spacing of a 0.1 m cloth on 11²).
+    pub half_width_m: f64,
+    /// SOR sweeps per tick on each of the two fields. Default 12.
+    pub sweeps: u32,
+    /// SOR relaxation factor ω. Default 1.7. In (0, 2).
+    pub omega: f64,
+    /// Safeguarded Newton steps of the contact equation per tick. Default 8.
+    pub newton_steps: u32,
+    /// The largest force the patch is sized for, N (coverage check). Default 2 N.
+    pub max_force_n: f64,
+    /// Tension floor `T_min`, N/m (keeps a slack cloth's membrane solvable). Default 1 N/m
+    /// (**assumption**, small against the press tensions).
+    pub min_tension_n_per_m: f64,
+    /// Node updates per tick the budget holds (`2 m² × sweeps`). Default 30 000 (about
+    /// 30 µs at ~1 ns per update on the development machine).
+    pub budget_updates: usize,
+    /// Tick length, s. Default 1 ms.
+    pub dt_s: f64,
+    /// LSM step, s. Default 40 ms.
+    pub lsm_step_s: f64,
+}
+
+impl Default for SsmParams {
+    fn default() -> Self {
+        SsmParams {
+            spacing_m: 1e-3,
+            half_width_m: 10e-3,
+            sweeps: 12,
+            omega: 1.7,
+            newton_steps: 8,
+            max_force_n: 2.0,
+            min_tension_n_per_m: 1.0,
+            budget_updates: 30_000,
+            dt_s: 1e-3,
+            lsm_step_s: 0.04,
+        }
+    }
+}
+
+fn check(
+    name: &'static str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    range: &'static str,
+) -> Result<(), SsmError> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err(SsmError::Param {
+            name,
+            value: v,
+            range,
+        })
+    }
+}
+
+impl SsmParams {
+    /// Nodes per side, `m = 2 round(R_p/h) + 1`.
+    pub fn side_nodes(&self) -> usize {
+        2 * (self.half_width_m / self.spacing_m).round().max(1.0) as usize + 1
+    }
+
+    /// Checks the fields, the budget and the coverage against `pad`.
+    pub fn validate(&self, pad: &Pad) -> Result<(), SsmError> {
+        check("spacing_m", self.spacing_m, 0.2e-3, 1e-3, "in (0.2, 1] mm")?;
+        check(
+            "half_width_m",
+            self.half_width_m,
+            2e-3,
+            50e-3,
+            "in (2, 50] mm",
+        )?;
+        check(
+            "sweeps",
+            f64::from(self.sweeps),
+            0.0,
+            1000.0,
+            "in [1, 1000]",
+        )?;
+        check("omega", self.omega, 0.0, 1.99, "in (0, 1.99]")?;
+        check(
+            "newton_steps",
+            f64::from(self.newton_steps),
+            0.0,
+            100.0,
+            "in [1, 100]",
+        )?;
+        check("max_force_n", self.max_force_n, 0.0, 50.0, "in (0, 50] N")?;
+        check(
+            "min_tension_n_per_m",
+            self.min_tension_n_per_m,
+            0.0,
+            1e4,
+            "in (0, 1e4] N/m",
+        )?;
+        check("dt_s", self.dt_s, 0.0, 0.01, "in (0, 10] ms")?;
+        check(
+            "lsm_step_s",
+            self.lsm_step_s,
+            self.dt_s,
+            1.0,
+            "in (dt_s, 1] s",
+        )?;
+        let m = self.side_nodes();
+        let updates = 2 * m * m * self.sweeps as usize;
+        if updates > self.budget_updates {
+            return Err(SsmError::Budget {
+                nodes: m * m,
+                sweeps: self.sweeps,
+                updates,
+                budget: self.budget_updates,
+            });
+        }
+        let radius = (pad.area(self.max_force_n) / std::f64::consts::PI).sqrt();
+        if self.half_width_m < 2.0 * radius {
+            return Err(SsmError::Coverage {
+                half_width_m: self.half_width_m,
+                radius_m: radius,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What the LSM hands the patch at one of its steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Time of the LSM state, s.
+    pub t_s: f64,
+    /// The (averaged) force on the cloth under which this state was computed, N.
+    pub applied_n: [f64; 3],
+    /// The compliance `C = K_r⁻¹` of the region, m/N.
+    pub compliance: [[f64; 3]; 3],
+    /// Membrane tension from the LSM strain, warp and weft, N/m.
+    pub tension_n_per_m: [f64; 2],
+    /// Tangent tensile stiffness at that strain, warp and weft, N/m.
+    pub tangent_n_per_m: [f64; 2],
+}
+
+/// One tick's input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SsmInput {
+    /// Time, s.
+    pub t_s: f64,
+    /// The point of the bone nearest the pad, m.
+    pub bone: [f64; 3],
+    /// Unit normal of the pad face (towards the cloth).
+    pub normal: [f64; 3],
+}
+
+/// One tick's output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SsmOutput {
+    /// Force of the cloth on the finger, N (`z` up: the normal force).
+    pub force_n: [f64; 3],
+    /// Normal force, N.
+    pub normal_n: f64,
+    /// Pad indentation `δ`, m.
+    pub indentation_m: f64,
+    /// Cloth height under the pad `z_c`, m.
+    pub cloth_z_m: f64,
+    /// Contact area, m².
+    pub area_m2: f64,
+    /// The patch's compliance under the pad `c_p`, m/N.
+    pub patch_compliance_m_per_n: f64,
+    /// The LSM's `C_zz`, m/N.
+    pub lsm_compliance_m_per_n: f64,
+    /// Membrane tensions used, N/m.
+    pub tension_n_per_m: [f64; 2],
+    /// Whether the contact disc lies within half the patch (the coverage holds).
+    pub covered: bool,
+    /// Friction is slipping.
+    pub slipping: bool,
+}
+
+/// The patch under one fingertip.
+#[derive(Clone, Debug)]
+pub struct Ssm {
+    p: SsmParams,
+    pad: Pad,
+    friction: Friction,
+    m: usize,
+    centre: [f64; 2],
+    u: Vec<f64>,
+    g: Vec<f64>,
+    w: Vec<f64>,
+    /// Boundary heights of the last two frames, in boundary order.
+    b_prev: Vec<f64>,
+    b_next: Vec<f64>,
+    f_prev: Frame,
+    f_next: Frame,
+    force: f64,
+    tension: [f64; 2],
+    sum_f: [f64; 3],
+    ticks: u32,
+}
+
+/// Boundary node `k` (in a fixed order) as grid indices `(i, j)`.
+fn boundary_ij(m: usize, k: usize) -> (usize, usize) {
+    let e = m - 1;
+    match k / e {
+        0 => (k, 0),
+        1 => (e, k - e),
+        2 => (e - (k - 2 * e), e),
+        _ => (0, e - (k - 3 * e)),
+    }
+}
+
+impl Ssm {
+    /// A flat patch centred at `centre` (m, the cloth's rest plane) at height `z0`.
+    pub fn new(
+        p: SsmParams,
+        pad: PadParams,
+        friction: FrictionParams,
+        mu: SkinMu,
+        centre: [f64; 2],
+        z0: f64,
+    ) -> Result<Ssm, SsmError> {
+        let pad = Pad::new(pad)?;
+        p.validate(&pad)?;
+        for (field, value) in [("centre.x", centre[0]), ("centre.y", centre[1]), ("z0", z0)] {
+            if !value.is_finite() {
+                return Err(SsmError::NonFinite { field, value });
+            }
+        }
+        let friction = Friction::new(friction, mu)?;
+        let m = p.side_nodes();
+        let nb = 4 * (m - 1);
+        let frame = Frame {
+            t_s: 0.0,
+            applied_n: [0.0; 3],
+            compliance: [[0.0; 3]; 3],
+            tension_n_per_m: [p.min_tension_n_per_m; 2],
+            tangent_n_per_m: [0.0; 2],
+        };
+        Ok(Ssm {
+            p,
+            pad,
+            friction,
+            m,
+            centre,
+            u: vec![z0; m * m],
+            g: vec![0.0; m * m],
+            w: vec![0.0; m * m],
+            b_prev: vec![z0; nb],
+            b_next: vec![z0; nb],
+            f_prev: frame,
+            f_next: frame,
+            force: 0.0,
+            tension: [p.min_tension_n_per_m; 2],
+            sum_f: [0.0; 3],
+            ticks: 0,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SsmParams {
+        &self.p
+    }
+
+    /// The pad.
+    pub fn pad(&self) -> &Pad {
+        &self.pad
+    }
+
+    /// The patch centre, m.
+    pub fn centre(&self) -> [f64; 2] {
+        self.centre
+    }
+
+    /// Nodes per side.
+    pub fn side_nodes(&self) -> usize {
+        self.m
+    }
+
+    /// The rest-plane coordinates of boundary node `k` (`0 ≤ k < 4(m − 1)`), m.
+    pub fn boundary_point(&self, k: usize) -> [f64; 2] {
+        let (i, j) = boundary_ij(self.m, k % (4 * (self.m - 1)));
+        let c = (self.m / 2) as f64;
+        [
+            self.centre[0] + (i as f64 - c) * self.p.spacing_m,
+            self.centre[1] + (j as f64 - c) * self.p.spacing_m,
+        ]
+    }
+
+    /// Number of boundary nodes, `4(m − 1)`.
+    pub fn boundary_len(&self) -> usize {
+        4 * (self.m - 1)
+    }
+
+    /// The heights of the whole patch `w = u + F g` into `out` (length `m²`, row-major in
+    /// `j`), m.
+    pub fn heights(&self, out: &mut [f64]) {
+        for (o, (u, g)) in out.iter_mut().zip(self.u.iter().zip(&self.g)) {
+            *o = u + self.force * g;
+        }
+    }
+
+    /// A new LSM frame: its boundary heights (boundary order, length
+    /// [`Ssm::boundary_len`]) become the target, the previous target the start. Allocates
+    /// nothing.
+    pub fn push_frame(&mut self, frame: Frame, boundary: &[f64]) -> Result<(), SsmError> {
+        if let Some((k, &v)) = boundary.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            let _ = k;
+            return Err(SsmError::NonFinite {
+                field: "boundary",
+                value: v,
+            });
+        }
+        if boundary.len() != self.b_next.len() {
+            return Err(SsmError::Param {
+                name: "boundary.len",
+                value: boundary.len() as f64,
+                range: "4(m − 1) heights",
+            });
+        }
+        std::mem::swap(&mut self.b_prev, &mut self.b_next);
+        self.b_next.copy_from_slice(boundary);
+        self.f_prev = self.f_next;
+        self.f_next = frame;
+        Ok(())
+    }
+
+    /// Both frames set to one state (at start, or after re-centring).
+    pub fn reset_frames(&mut self, frame: Frame, boundary: &[f64]) -> Result<(), SsmError> {
+        self.push_frame(frame, boundary)?;
+        self.b_prev.copy_from_slice(boundary);
+        self.f_prev = frame;
+        Ok(())
+    }
+
+    /// The force on the cloth averaged since the last call, N (and resets the average).
+    pub fn take_mean_force(&mut self) -> [f64; 3] {
+        let n = f64::from(self.ticks.max(1));
+        let f = self.sum_f.map(|v| v / n);
+        self.sum_f = [0.0; 3];
+        self.ticks = 0;
+        f
+    }
+
+    fn sweep(&mut self, t: [f64; 2]) {
+        let m = self.m;
+        let om = self.p.omega;
+        let d = 2.0 * (t[0] + t[1]);
+        for j in 1..m - 1 {
+            for i in 1..m - 1 {
+                let k = j * m + i;
+                let u = &mut self.u;
+                let gs = t[0] * (u[k + 1] + u[k - 1]) + t[1] * (u[k + m] + u[k - m]);
+                u[k] += om * (gs / d - u[k]);
+                let g = &mut self.g;
+                let gs = t[0] * (g[k + 1] + g[k - 1]) + t[1] * (g[k + m] + g[k - m]) - self.w[k];
+                g[k] += om * (gs / d - g[k]);
+            }
+        }
+    }
+
+    /// One 1 kHz tick. Allocates nothing; on an error the state is unchanged.
+    pub fn tick(&mut self, x: &SsmInput) -> Result<SsmOutput, SsmError> {
+        let fin = [
+            ("t_s", x.t_s),
+            ("bone.x", x.bone[0]),
+            ("bone.y", x.bone[1]),
+            ("bone.z", x.bone[2]),
+            ("normal.x", x.normal[0]),
+            ("normal.y", x.normal[1]),
+            ("normal.z", x.normal[2]),
+        ];
+        if let Some(&(field, value)) = fin.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(SsmError::NonFinite { field, value });
+        }
+        let [nx, ny, nz] = x.normal;
+        let len = (nx * nx + ny * ny + nz * nz).sqrt();
+        if (len - 1.0).abs() > 1e-6 {
+            return Err(ContactError::NormalLength {
+                x: nx,
+                y: ny,
+                z: nz,
+                len,
+            }
+            .into());
+        }
+        if nz > -0.5 {
+            return Err(ContactError::NotFacing { z: nz }.into());
+        }
+        let d = self.pad.params().depth_m;
+        let apex = [0, 1, 2].map(|i| x.bone[i] + d * x.normal[i]);
+        let h = self.p.spacing_m;
+        let rp = (self.m / 2) as f64 * h;
+        let (rx, ry) = (apex[0] - self.centre[0], apex[1] - self.centre[1]);
+        if rx.abs() > 0.5 * rp || ry.abs() > 0.5 * rp {
+            return Err(SsmError::Off {
+                x: apex[0],
+                y: apex[1],
+                what: "patch",
+            });
+        }
+        // Boundary: the two LSM frames blended.
+        let s = ((x.t_s - self.f_next.t_s) / self.p.lsm_step_s).clamp(0.0, 1.0);
+        let m = self.m;
+        for k in 0..self.b_next.len() {
+            let (i, j) = boundary_ij(m, k);
+            self.u[j * m + i] = (1.0 - s) * self.b_prev[k] + s * self.b_next[k];
+        }
+        let lerp = |a: f64, b: f64| (1.0 - s) * a + s * b;
+        let f_app = lerp(-self.f_prev.applied_n[2], -self.f_next.applied_n[2]);
+        let czz = lerp(self.f_prev.compliance[2][2], self.f_next.compliance[2][2]).max(0.0);
+        // Tensions: the LSM's plus the Berger term of the patch's own stretch.
+        let mut eps = [0.0f64; 2];
+        for j in 0..m - 1 {
+            for i in 0..m - 1 {
+                let k = j * m + i;
+                let gx = self.force * (self.g[k + 1] - self.g[k]) / h;
+                let gy = self.force * (self.g[k + m] - self.g[k]) / h;
+                eps[0] += 0.5 * gx * gx;
+                eps[1] += 0.5 * gy * gy;
+            }
+        }
+        let cells = ((m - 1) * (m - 1)) as f64;
+        for a in 0..2 {
+            let t0 = lerp(
+                self.f_prev.tension_n_per_m[a],
+                self.f_next.tension_n_per_m[a],
+            );
+            let kt = lerp(
+                self.f_prev.tangent_n_per_m[a],
+                self.f_next.tangent_n_per_m[a],
+            );
+            self.tension[a] = (t0 + kt * eps[a] / cells).max(self.p.min_tension_n_per_m);
+        }
+        // Pressure weights over the contact radius of the last force.
+        let a = (self.pad.area(self.force) / std::f64::consts::PI)
+            .sqrt()
+            .max(1.5 * h);
+        let c = (m / 2) as f64;
+        let mut sw = 0.0;
+        for j in 0..m {
+            for i in 0..m {
+                let dx = self.centre[0] + (i as f64 - c) * h - apex[0];
+                let dy = self.centre[1] + (j as f64 - c) * h - apex[1];
+                let edge = i == 0 || j == 0 || i == m - 1 || j == m - 1;
+                let v = if edge {
+                    0.0
+                } else {
+                    (1.0 - (dx * dx + dy * dy) / (a * a)).max(0.0)
+                };
+                self.w[j * m + i] = v;
+                sw += v;
+            }
+        }
+        if sw > 0.0 {
+            self.w.iter_mut().for_each(|v| *v /= sw);
+        }
+        let t = self.tension;
+        for _ in 0..self.p.sweeps {
+            self.sweep(t);
+        }
+        let mut zu = 0.0;
+        let mut cp = 0.0;
+        for k in 0..m * m {
+            zu += self.w[k] * self.u[k];
+            cp -= self.w[k] * self.g[k];
+        }
+        let cp = cp.max(0.0);
+        let ctot = czz + cp;
+        let d0 = zu + czz * f_app - apex[2];
+        // F − P(d0 − ctot F) = 0 on [0, P(d0)]: safeguarded Newton.
+        let (mut lo, mut hi) = (0.0, self.pad.force(d0));
+        let mut f = self.force.clamp(lo, hi);
+        for _ in 0..self.p.newton_steps {
+            let dl = d0 - ctot * f;
+            let r = f - self.pad.force(dl);
+            if r > 0.0 {
+                hi = f;
+            } else {
+                lo = f;
+            }
+            let dr = 1.0 + self.pad.stiffness(dl.max(0.0)) * ctot;
+            let next = f - r / dr;
+            f = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        self.force = f;
+        let delta = (d0 - ctot * f).max(0.0);
+        let fr = self.friction.tick(&FrictionInput {
+            t_s: x.t_s,
+            dt_s: self.p.dt_s,
+            x: [apex[0], apex[1]],
+            normal_n: f,
+        });
+        let force = [fr.force_n[0], fr.force_n[1], f];
+        for i in 0..3 {
+            self.sum_f[i] -= force[i];
+        }
+        self.ticks += 1;
+        let area = self.pad.area(f);
+        let a_now = (area / std::f64::consts::PI).sqrt();
+        Ok(SsmOutput {
+            force_n: force,
+            normal_n: f,
+            indentation_m: delta,
+            cloth_z_m: zu + czz * (f_app - f) - cp * f,
+            area_m2: area,
+            patch_compliance_m_per_n: cp,
+            lsm_compliance_m_per_n: czz,
+            tension_n_per_m: t,
+            covered: 2.0 * a_now <= rp,
+            slipping: fr.state == FrictionState::Slip,
+        })
+    }
+}
+
+/// Settings of the LSM side of the coupling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CouplingParams {
+    /// Refresh `K_r` every this many LSM steps (0: only at construction). Default 1.
+    pub stiffness_every: u32,
+    /// Force step of the finite differences of `K_r`, N. Default 0.01 N.
+    pub stiffness_df_n: f64,
+}
+
+impl Default for CouplingParams {
+    fn default() -> Self {
+        CouplingParams {
+            stiffness_every: 1,
+            stiffness_df_n: 0.01,
+        }
+    }
+}
+
+/// The SSM coupled to a [`Cloth`]: the LSM steps every `lsm_step_s / dt_s` ticks.
+#[derive(Clone, Debug)]
+pub struct Coupling {
+    cloth: Cloth,
+    ssm: Ssm,
+    p: CouplingParams,
+    laws: [Tensile; 2],
+    n: usize,
+    dx: f64,
+    /// The cell under the finger: its four nodes and bilinear weights.
+    corners: [NodeId; 4],
+    corner_w: [f64; 4],
+    region: Vec<NodeId>,
+    /// Per boundary node of the patch, its four LSM nodes and weights.
+    bmap: Vec<([usize; 4], [f64; 4])>,
+    bz: Vec<f64>,
+    ticks_per_step: u32,
+    tick: u32,
+    steps: u64,
+    compliance: [[f64; 3]; 3],
+    t_s: f64,
+    stiffness_failures: u64,
+}
+
+fn cell(n: usize, dx: f64, x: f64, y: f64) -> Option<([usize; 4], [f64; 4])> {
+    let l = dx * (n - 1) as f64;
+    if !(x >= 0.0 && x <= l && y >= 0.0 && y <= l) {
+        return None;
+    }
+    let i = ((x / dx).floor() as usize).min(n - 2);
+    let j = ((y / dx).floor() as usize).min(n - 2);
+    let fx = x / dx - i as f64;
+    let fy = y / dx - j as f64;
+    let k = j * n + i;
+    Some((
+        [k, k + 1, k + n, k + n + 1],
+        [
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        ],
+    ))
+}
+
+fn invert(k: &[[f64; 3]; 3]) -> Result<[[f64; 3]; 3], SsmError> {
+    let c = |r: usize, s: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (s1, s2) = ((s + 1) % 3, (s + 2) % 3);
+        k[r1][s1] * k[r2][s2] - k[r1][s2] * k[r2][s1]
+    };
+    let det = k[0][0] * c(0, 0) + k[0][1] * c(0, 1) + k[0][2] * c(0, 2);
+    if !(det.is_finite() && det.abs() > 1e-300) {
+        return Err(SsmError::Singular { det });
+    }
+    let mut out = [[0.0; 3]; 3];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (s, v) in row.iter_mut().enumerate() {
+            *v = c(s, r) / det;
+        }
+    }
+    Ok(out)
+}
+
+impl Coupling {
+    /// Couples `ssm` (its centre in the cloth's rest plane, `[0, L]²`) to `cloth` made of
+    /// `mat`. The cloth's current state is the start; `K_r` is computed here.
+    pub fn new(
+        cloth: Cloth,
+        ssm: Ssm,
+        mat: &Material,
+        p: CouplingParams,
+    ) -> Result<Coupling, SsmError> {
+        let n = cloth.grid();
+        let dx = cloth.side() / (n - 1) as f64;
+        if dx > ssm.p.half_width_m * (1.0 + 1e-9) {
+            return Err(SsmError::Spacing {
+                lsm_spacing_m: dx,
+                half_width_m: ssm.p.half_width_m,
+            });
+        }
+        check(
+            "stiffness_df_n",
+            p.stiffness_df_n,
+            0.0,
+            10.0,
+            "in (0, 10] N",
+        )?;
+        let [cx, cy] = ssm.centre;
+        let (ci, cw) = cell(n, dx, cx, cy).ok_or(SsmError::Off {
+            x: cx,
+            y: cy,
+            what: "cloth",
+        })?;
+        let mut bmap = Vec::with_capacity(ssm.boundary_len());
+        for k in 0..ssm.boundary_len() {
+            let [x, y] = ssm.boundary_point(k);
+            bmap.push(cell(n, dx, x, y).ok_or(SsmError::Off {
+                x,
+                y,
+                what: "cloth",
+            })?);
+        }
+        let ticks_per_step = (ssm.p.lsm_step_s / ssm.p.dt_s).round().max(1.0) as u32;
+        let mut c = Coupling {
+            region: Vec::new(),
+            corners: ci.map(NodeId),
+            corner_w: cw,
+            bz: vec![0.0; bmap.len()],
+            bmap,
+            cloth,
+            ssm,
+            p,
+            laws: [mat.tensile_warp, mat.tensile_weft],
+            n,
+            dx,
+            ticks_per_step,
+            tick: 0,
+            steps: 0,
+            compliance: [[0.0; 3]; 3],
+            t_s: 0.0,
+            stiffness_failures: 0,
+        };
+        let free: Vec<NodeId> = c
+            .corners
+            .iter()
+            .zip(&c.corner_w)
+            .filter(|&(_, &w)| w > 1e-9)
+            .map(|(&k, _)| k)
+            .collect();
+        // A node is free when `move_held` (to where it is, a no-op for a held node)
+        // refuses it as not held.
+        let mut free_nodes = Vec::with_capacity(4);
+        for k in free {
+            let position = c.cloth.position(k).unwrap_or([0.0; 3]);
+            if c.cloth
+                .move_held(&[haptex_cloth::lsm::HeldNode { node: k, position }])
+                .is_err()
+            {
+                free_nodes.push(k);
+            }
+        }
+        let free = free_nodes;
+        c.region = free;
+        c.refresh_stiffness()?;
+        let frame = c.frame([0.0; 3]);
+        c.read_boundary();
+        let bz = std::mem::take(&mut c.bz);
+        c.ssm.reset_frames(frame, &bz)?;
+        c.bz = bz;
+        Ok(c)
+    }
+
+    fn refresh_stiffness(&mut self) -> Result<(), SsmError> {
+        if self.region.is_empty() {
+            return Err(SsmError::Off {
+                x: self.ssm.centre[0],
+                y: self.ssm.centre[1],
+                what: "cloth's free nodes",
+            });
+        }
+        let k = self
+            .cloth
+            .region_stiffness(&self.region, self.p.stiffness_df_n)?;
+        self.compliance = invert(&k)?;
+        Ok(())
+    }
+
+    fn read_boundary(&mut self) {
+        let x = self.cloth.positions();
+        for (z, (nodes, w)) in self.bz.iter_mut().zip(&self.bmap) {
+            *z = (0..4).map(|q| w[q] * x[nodes[q]][2]).sum();
+        }
+    }
+
+    fn frame(&self, applied: [f64; 3]) -> Frame {
+        let x = self.cloth.positions();
+        let [a, b, c, d] = self.corners.map(|k| x[k.index()]);
+        let dist = |p: [f64; 3], q: [f64; 3]| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        };
+        let ex = 0.5 * (dist(a, b) + dist(c, d)) / self.dx - 1.0;
+        let ey = 0.5 * (dist(a, c) + dist(b, d)) / self.dx - 1.0;
+        let mut tension = [0.0; 2];
+        let mut tangent = [0.0; 2];
+        for (q, e) in [ex, ey].into_iter().enumerate() {
+            let law = &self.laws[q];
+            tension[q] = law.loading(e);
+            let de = 1e-6 * law.eps_m;
+            tangent[q] = ((law.loading(e + de) - law.loading(e - de)) / (2.0 * de)).max(0.0);
+        }
+        Frame {
+            t_s: self.t_s,
+            applied_n: applied,
+            compliance: self.compliance,
+            tension_n_per_m: tension,
+            tangent_n_per_m: tangent,
+        }
+    }
+
+    /// The cloth.
+    pub fn cloth(&self) -> &Cloth {
+        &self.cloth
+    }
+
+    /// The patch.
+    pub fn ssm(&self) -> &Ssm {
+        &self.ssm
+    }
+
+    /// Refreshes of `K_r` that failed (the last one was kept).
+    pub fn stiffness_failures(&self) -> u64 {
+        self.stiffness_failures
+    }
+
+    /// LSM steps so far.
+    pub fn lsm_steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// One 1 kHz tick of the patch; every `lsm_step_s/dt_s` ticks also one LSM step (the
+    /// averaged force to the LSM nodes, `Cloth::step`, the new frame, `K_r` refreshed).
+    /// The patch tick allocates nothing; an LSM step with a `K_r` refresh does (static
+    /// solves on clones: the LSM thread's work).
+    pub fn tick(&mut self, x: &SsmInput) -> Result<SsmOutput, SsmError> {
+        let out = self.ssm.tick(x)?;
+        self.t_s = x.t_s;
+        self.tick += 1;
+        if self.tick >= self.ticks_per_step {
+            self.tick = 0;
+            self.lsm_step()?;
+        }
+        Ok(out)
+    }
+
+    fn lsm_step(&mut self) -> Result<(), SsmError> {
+        let f = self.ssm.take_mean_force();
+        for (&k, &w) in self.corners.iter().zip(&self.corner_w) {
+            if self.region.contains(&k) {
+                self.cloth.set_force(k, f.map(|v| v * w))?;
+            }
+        }
+        self.cloth.step();
+        self.steps += 1;
+        let every = u64::from(self.p.stiffness_every);
+        if every > 0 && self.steps.is_multiple_of(every) && self.refresh_stiffness().is_err() {
+            // The finite differences' static solves did not converge (or the result was
+            // singular): keep the last `K_r`, which only shapes the response between LSM
+            // steps, never the static answer; counted for the caller.
+            self.stiffness_failures += 1;
+        }
+        let mut frame = self.frame(f);
+        frame.t_s = self.t_s;
+        self.read_boundary();
+        let bz = std::mem::take(&mut self.bz);
+        let r = self.ssm.push_frame(frame, &bz);
+        self.bz = bz;
+        r
+    }
+
+    /// The heights of the cloth's rest-plane point `(x, y)` read from the LSM (bilinear),
+    /// m.
+    pub fn lsm_height(&self, x: f64, y: f64) -> Result<f64, SsmError> {
+        let (nodes, w) = cell(self.n, self.dx, x, y).ok_or(SsmError::Off {
+            x,
+            y,
+            what: "cloth",
+        })?;
+        let p = self.cloth.positions();
+        Ok((0..4).map(|q| w[q] * p[nodes[q]][2]).sum())
+    }
+}

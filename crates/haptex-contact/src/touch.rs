@@ -224,6 +224,9 @@ pub struct TouchParams {
     /// Compression samples per decade of pressure along the loading ramp. Default 10; in
     /// [1, 100].
     pub compression_per_decade: u32,
+    /// Compression samples per `T0 − TM` of thickness along the loading ramp (besides
+    /// the pressure levels). Default 40; in [1, 1000].
+    pub compression_thickness_steps: u32,
     /// Position of the index finger in the stand's plane, m. Default (0, 0).
     pub index_xy_m: [f64; 2],
     /// Position of the thumb in the stand's plane, m. Default (0, 60 mm).
@@ -246,6 +249,7 @@ impl Default for TouchParams {
             stroke_m: 0.016,
             frame_hz: 25.0,
             compression_per_decade: 10,
+            compression_thickness_steps: 40,
             index_xy_m: [0.0, 0.0],
             thumb_xy_m: [0.0, 0.06],
             fingertip: FingertipParams::default(),
@@ -309,6 +313,14 @@ impl TouchParams {
         range("frame_hz", self.frame_hz, 1.0, 1000.0, "in [1, 1000] Hz")?;
         let c = f64::from(self.compression_per_decade);
         range("compression_per_decade", c, 1.0, 100.0, "in [1, 100]")?;
+        let c = f64::from(self.compression_thickness_steps);
+        range(
+            "compression_thickness_steps",
+            c,
+            1.0,
+            1000.0,
+            "in [1, 1000]",
+        )?;
         for (name, xy) in [
             ("index_xy_m", self.index_xy_m),
             ("thumb_xy_m", self.thumb_xy_m),

@@ -215,10 +215,16 @@ pub fn run(spec: &TouchSpec, fabric: &Fabric) -> Result<TouchRun, TouchError> {
     // Compression levels: log-spaced from 1 Pa to beyond the largest pressure (1 MPa).
     let per_decade = f64::from(p.compression_per_decade);
     let n_levels = (6.0 * per_decade) as usize + 2;
+    // Thickness levels: steps of (T0 − TM)/steps from the free thickness to the floor
+    // (the KES-F law's thickness falls steeply just above P₀, where pressure levels alone
+    // would leave a gap).
+    let dt_level = (layer.law.t0 - layer.law.tm) / f64::from(p.compression_thickness_steps);
+    let n_t_levels = ((layer.t_free - layer.t_min) / dt_level).ceil() as usize + 1;
     // One more for the ramp's first tick.
-    let mut compression = Vec::with_capacity(n_levels + 1);
-    let mut next_level = 0usize;
+    let mut compression = Vec::with_capacity(n_levels + n_t_levels + 1);
+    let (mut next_level, mut next_t) = (0usize, 1usize);
     let level = |k: usize| 10f64.powf(k as f64 / per_decade);
+    let t_level = |j: usize| layer.t_free - j as f64 * dt_level;
     let mut t_s = Vec::with_capacity(ticks);
     let mut times = vec![0.0f64; ticks];
     for (k, slot) in times.iter_mut().enumerate() {
@@ -288,15 +294,22 @@ pub fn run(spec: &TouchSpec, fabric: &Fabric) -> Result<TouchRun, TouchError> {
             l.out.mu.push(c.mu);
             l.out.apex_m.push(apex);
             if l.role == Role::Active && phase == Phase::Ramp {
-                let pr = c.mean_pressure_pa;
-                if compression.is_empty() || (next_level < n_levels && pr >= level(next_level)) {
+                let (pr, th) = (c.mean_pressure_pa, c.thickness_m);
+                let by_p = next_level < n_levels && pr >= level(next_level);
+                let by_t = next_t < n_t_levels && th <= t_level(next_t);
+                if (compression.is_empty() || by_p || by_t)
+                    && compression.len() < compression.capacity()
+                {
                     compression.push(CompressionPoint {
                         t_s: t,
                         pressure_pa: pr,
-                        thickness_m: c.thickness_m,
+                        thickness_m: th,
                     });
                     while next_level < n_levels && level(next_level) <= pr {
                         next_level += 1;
+                    }
+                    while next_t < n_t_levels && t_level(next_t) >= th {
+                        next_t += 1;
                     }
                 }
             }
@@ -387,21 +400,25 @@ mod tests {
 
     #[test]
     fn a_press_reaches_its_target_and_follows_the_kes_curve() {
-        let f = fabric();
-        let r = run(&spec(Gesture::Press, 2.0), &f).unwrap_or_else(|e| panic!("{e}"));
-        let s = r.fingers[0].summary;
-        assert!((s.normal_n_mean - 1.0).abs() < 1e-6, "{}", s.normal_n_mean);
-        assert_eq!(r.fingers[1].summary.normal_n_max, 0.0, "the thumb is idle");
-        let t0 = f.value(KesKey::T0) * 1e-3;
-        let tm = f.value(KesKey::Tm) * 1e-3;
-        let p0 = haptex_fabric::units::gf_per_cm2_to_pa(0.5);
-        let pm = haptex_fabric::units::gf_per_cm2_to_pa(50.0);
-        let a = thickness_at(&r.compression, p0).unwrap_or(f64::NAN);
-        let b = thickness_at(&r.compression, pm).unwrap_or(f64::NAN);
-        assert!((a - t0).abs() < 0.05 * (t0 - tm), "{a} vs {t0}");
-        assert!((b - tm).abs() < 0.05 * (t0 - tm), "{b} vs {tm}");
-        assert!(r.passivity_min_j >= 0.0);
-        assert_eq!(r.frames.t_s.len(), 50);
+        for name in ["royal-target", "11oz-black-denim", "gray-interlock"] {
+            let f = Library::embedded()
+                .and_then(|l| l.get(name))
+                .unwrap_or_else(|e| panic!("{e}"));
+            let r = run(&spec(Gesture::Press, 2.0), &f).unwrap_or_else(|e| panic!("{e}"));
+            let s = r.fingers[0].summary;
+            assert!((s.normal_n_mean - 1.0).abs() < 1e-6, "{}", s.normal_n_mean);
+            assert_eq!(r.fingers[1].summary.normal_n_max, 0.0, "the thumb is idle");
+            let t0 = f.value(KesKey::T0) * 1e-3;
+            let tm = f.value(KesKey::Tm) * 1e-3;
+            let p0 = haptex_fabric::units::gf_per_cm2_to_pa(0.5);
+            let pm = haptex_fabric::units::gf_per_cm2_to_pa(50.0);
+            let a = thickness_at(&r.compression, p0).unwrap_or(f64::NAN);
+            let b = thickness_at(&r.compression, pm).unwrap_or(f64::NAN);
+            assert!((a - t0).abs() < 0.05 * (t0 - tm), "{a} vs {t0}");
+            assert!((b - tm).abs() < 0.05 * (t0 - tm), "{b} vs {tm}");
+            assert!(r.passivity_min_j >= 0.0);
+            assert_eq!(r.frames.t_s.len(), 50);
+        }
     }
 
     #[test]

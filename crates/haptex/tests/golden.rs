@@ -33,6 +33,9 @@ const CLOTH_MASK: &[&str] = &[
     "resident memory",
 ];
 
+/// Timing figures of `touch`.
+const TOUCH_MASK: &[&str] = &["\"median\"", "\"p99\"", "tick time"];
+
 /// `@OUT` in an argument is the case's scratch directory, `@FIX` the fixtures folder.
 const CASES: &[Case] = &[
     Case {
@@ -284,6 +287,16 @@ const CASES: &[Case] = &[
         name: "cloth-bad",
         args: &["cloth", "--damping=-3"],
         mask: &[],
+    },
+    Case {
+        name: "touch-press-json",
+        args: &["touch", "--gesture", "press", "--json"],
+        mask: TOUCH_MASK,
+    },
+    Case {
+        name: "touch-rub",
+        args: &["touch", "--gesture", "rub", "--seconds", "2"],
+        mask: TOUCH_MASK,
     },
 ];
 

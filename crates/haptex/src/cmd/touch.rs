@@ -289,9 +289,10 @@ fn render(s: &Summary) -> String {
     out.push_str(c.render());
     let _ = writeln!(
         out,
-        "\n{} points along the loading ramp ({} per decade of pressure); the thickness at a KES-F pressure is interpolated between the two bracketing ticks.\n",
+        "\n{} points along the loading ramp ({} per decade of pressure, {} per T0 − TM of thickness); the thickness at a KES-F pressure is interpolated between the two bracketing ticks.\n",
         s.compression.len(),
-        TouchParams::default().compression_per_decade
+        TouchParams::default().compression_per_decade,
+        TouchParams::default().compression_thickness_steps
     );
     let _ = writeln!(
         out,

@@ -358,6 +358,9 @@ pub struct SsmOutput {
     pub covered: bool,
     /// Friction is slipping.
     pub slipping: bool,
+    /// The residual `F − P(δ)` of the contact equation at the last Newton step, N (the
+    /// fixed step count's accuracy).
+    pub contact_residual_n: f64,
 }
 
 /// The patch under one fingertip.
@@ -392,6 +395,61 @@ fn boundary_ij(m: usize, k: usize) -> (usize, usize) {
         _ => (0, e - (k - 3 * e)),
     }
 }
+
+/// The Berger law of the patch's tensions as a function of the scaled load `q = F/λ`.
+struct Berger {
+    /// The LSM's tensions `T⁰`, N/m.
+    t0: [f64; 2],
+    /// Their tangents `K_t`, N/m.
+    kt: [f64; 2],
+    /// `γ_a` of the unit-load field at the tensions `T_n`, per N².
+    gamma: [f64; 2],
+    /// The tensions `T_n` the field was relaxed at, N/m.
+    tn: [f64; 2],
+    /// The floor `T_min`, N/m.
+    t_min: f64,
+}
+
+impl Berger {
+    /// `T_a(q) = max(T⁰_a + K_a γ_a q², T_min)`.
+    fn tension(&self, q: f64) -> [f64; 2] {
+        [0, 1].map(|a| (self.t0[a] + self.kt[a] * self.gamma[a] * q * q).max(self.t_min))
+    }
+
+    /// `λ(q) = √(T_x T_y / (T_nx T_ny))` and `dλ/dq`.
+    fn scale(&self, q: f64) -> (f64, f64) {
+        let t = self.tension(q);
+        let lam = (t[0] * t[1] / (self.tn[0] * self.tn[1])).sqrt();
+        let mut dlog = 0.0;
+        for a in 0..2 {
+            if self.t0[a] + self.kt[a] * self.gamma[a] * q * q > self.t_min {
+                dlog += self.kt[a] * self.gamma[a] * q / t[a];
+            }
+        }
+        (lam, lam * dlog)
+    }
+
+    /// An upper bound of the scaled load `q` at which `F(q) = q λ(q)` reaches `f`:
+    /// `F(q) ≥ q λ(0)`, and with `T⁰ ≥ 0`, `F(q) ≥ c q³`, `c = √(A_x A_y/(T_nx T_ny))`,
+    /// `A_a = K_a γ_a`.
+    fn bound(&self, f: f64) -> f64 {
+        let (lam0, _) = self.scale(0.0);
+        let mut hi = f.max(0.0) / lam0;
+        let a = [0, 1].map(|k| self.kt[k] * self.gamma[k]);
+        if self.t0[0] >= 0.0 && self.t0[1] >= 0.0 {
+            let c = (a[0] * a[1] / (self.tn[0] * self.tn[1])).sqrt();
+            if c > 0.0 {
+                hi = hi.min((f.max(0.0) / c).cbrt());
+            }
+        }
+        hi
+    }
+}
+
+/// The force cap of the contact solve, in units of [`SsmParams::max_force_n`] (a
+/// documented clamp: the pad's exponential law overflows for an apex far below the
+/// cloth; `covered` is false long before).
+const FORCE_CAP: f64 = 100.0;
 
 impl Ssm {
     /// A flat patch centred at `centre` (m, the cloth's rest plane) at height `z0`.
@@ -592,29 +650,6 @@ impl Ssm {
         let lerp = |a: f64, b: f64| (1.0 - s) * a + s * b;
         let f_app = lerp(-self.f_prev.applied_n[2], -self.f_next.applied_n[2]);
         let czz = lerp(self.f_prev.compliance[2][2], self.f_next.compliance[2][2]).max(0.0);
-        // Tensions: the LSM's plus the Berger term of the patch's own stretch.
-        let mut eps = [0.0f64; 2];
-        for j in 0..m - 1 {
-            for i in 0..m - 1 {
-                let k = j * m + i;
-                let gx = self.force * (self.g[k + 1] - self.g[k]) / h;
-                let gy = self.force * (self.g[k + m] - self.g[k]) / h;
-                eps[0] += 0.5 * gx * gx;
-                eps[1] += 0.5 * gy * gy;
-            }
-        }
-        let cells = ((m - 1) * (m - 1)) as f64;
-        for a in 0..2 {
-            let t0 = lerp(
-                self.f_prev.tension_n_per_m[a],
-                self.f_next.tension_n_per_m[a],
-            );
-            let kt = lerp(
-                self.f_prev.tangent_n_per_m[a],
-                self.f_next.tangent_n_per_m[a],
-            );
-            self.tension[a] = (t0 + kt * eps[a] / cells).max(self.p.min_tension_n_per_m);
-        }
         // Pressure weights over the contact radius of the last force.
         let a = (self.pad.area(self.force) / std::f64::consts::PI)
             .sqrt()
@@ -638,9 +673,10 @@ impl Ssm {
         if sw > 0.0 {
             self.w.iter_mut().for_each(|v| *v /= sw);
         }
-        let t = self.tension;
+        // The fields relaxed at the tensions of the last tick, `T_n`.
+        let tn = self.tension;
         for _ in 0..self.p.sweeps {
-            self.sweep(t);
+            self.sweep(tn);
         }
         let mut zu = 0.0;
         let mut cp = 0.0;
@@ -649,28 +685,83 @@ impl Ssm {
             cp -= self.w[k] * self.g[k];
         }
         let cp = cp.max(0.0);
-        let ctot = czz + cp;
-        let d0 = zu + czz * f_app - apex[2];
-        // F − P(d0 − ctot F) = 0 on [0, P(d0)]: safeguarded Newton.
-        let (mut lo, mut hi) = (0.0, self.pad.force(d0));
-        let mut f = self.force.clamp(lo, hi);
-        for _ in 0..self.p.newton_steps {
-            let dl = d0 - ctot * f;
-            let r = f - self.pad.force(dl);
-            if r > 0.0 {
-                hi = f;
-            } else {
-                lo = f;
+        // γ_a = mean over the cells of ½ (∂g/∂a)², m²/N² (the Berger strain per unit
+        // scaled load squared).
+        let mut gam = [0.0f64; 2];
+        for j in 0..m - 1 {
+            for i in 0..m - 1 {
+                let k = j * m + i;
+                let gx = (self.g[k + 1] - self.g[k]) / h;
+                let gy = (self.g[k + m] - self.g[k]) / h;
+                gam[0] += 0.5 * gx * gx;
+                gam[1] += 0.5 * gy * gy;
             }
-            let dr = 1.0 + self.pad.stiffness(dl.max(0.0)) * ctot;
-            let next = f - r / dr;
-            f = if next > lo && next < hi {
+        }
+        let cells = ((m - 1) * (m - 1)) as f64;
+        let law = Berger {
+            t0: [0, 1].map(|a| {
+                lerp(
+                    self.f_prev.tension_n_per_m[a],
+                    self.f_next.tension_n_per_m[a],
+                )
+            }),
+            kt: [0, 1].map(|a| {
+                lerp(
+                    self.f_prev.tangent_n_per_m[a],
+                    self.f_next.tangent_n_per_m[a],
+                )
+                .max(0.0)
+            }),
+            gamma: gam.map(|v| v / cells),
+            tn,
+            t_min: self.p.min_tension_n_per_m,
+        };
+        let d0 = zu + czz * f_app - apex[2];
+        // r(q) = F(q) − P(d0 − C_zz F(q) − c_p q), F(q) = q λ(q), is increasing in the
+        // scaled load q; its root lies below q_hi = min(P(d0)/λ(0), d0/c_p, (P(d0)/c)^⅓)
+        // (F ≤ P(d0); the patch's own deflection c_p q cannot exceed the gap d0;
+        // F(q) ≥ c q³). Safeguarded Newton, a fixed number of steps.
+        let f_max = self.pad.force(d0).min(self.p.max_force_n * FORCE_CAP);
+        let (mut lo, mut hi) = (0.0, law.bound(f_max));
+        if cp > 0.0 {
+            hi = hi.min(d0.max(0.0) / cp);
+        }
+        // Warm start: the last force (the fields were rescaled to its tensions, λ ≈ 1).
+        let mut q = self.force.max(lo).min(hi);
+        let mut residual = 0.0;
+        for _ in 0..self.p.newton_steps {
+            let (lam, dlam) = law.scale(q);
+            let fq = q * lam;
+            let dfq = lam + q * dlam;
+            let dl = d0 - czz * fq - cp * q;
+            let r = fq - self.pad.force(dl);
+            residual = r;
+            if r > 0.0 {
+                hi = q;
+            } else {
+                lo = q;
+            }
+            let dr = dfq + self.pad.stiffness(dl.max(0.0)) * (czz * dfq + cp);
+            let next = q - r / dr;
+            // Inclusive: a converged step lands on the bracket's end (`lo = q`), which
+            // must not trigger a bisection away from the root.
+            q = if next >= lo && next <= hi {
                 next
             } else {
                 0.5 * (lo + hi)
             };
         }
+        let (lam, _) = law.scale(q);
+        let f = q * lam;
+        let t = law.tension(q);
+        // The load field rescaled to the new tensions (exact for a uniform scaling of
+        // both; the sweeps of the next ticks take up the change of their ratio).
+        let inv = 1.0 / lam;
+        self.g.iter_mut().for_each(|v| *v *= inv);
+        self.tension = t;
         self.force = f;
+        let cp = cp * inv;
+        let ctot = czz + cp;
         let delta = (d0 - ctot * f).max(0.0);
         let fr = self.friction.tick(&FrictionInput {
             t_s: x.t_s,
@@ -696,6 +787,7 @@ impl Ssm {
             tension_n_per_m: t,
             covered: 2.0 * a_now <= rp,
             slipping: fr.state == FrictionState::Slip,
+            contact_residual_n: residual,
         })
     }
 }

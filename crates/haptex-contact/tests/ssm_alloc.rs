@@ -1,0 +1,86 @@
+//! The SSM tick allocates nothing (a press with a rub on a patch with a tensioned
+//! boundary frame, contact and slip included).
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use haptex_contact::ssm::{Frame, Ssm, SsmInput, SsmParams};
+use haptex_contact::{FrictionParams, PadParams, SkinMu};
+use haptex_testkit::{CountingAlloc, allocations_in};
+
+#[global_allocator]
+static ALLOC: CountingAlloc = CountingAlloc;
+
+fn ssm() -> Ssm {
+    let fp = FrictionParams::default();
+    let mu = SkinMu::from_kes(0.2, 0.01, &fp);
+    let mut s = Ssm::new(
+        SsmParams::default(),
+        PadParams::default(),
+        fp,
+        mu,
+        [0.05, 0.05],
+        0.0,
+    )
+    .unwrap();
+    let frame = Frame {
+        t_s: 0.0,
+        applied_n: [0.0, 0.0, -0.5],
+        compliance: [[1e-3, 0.0, 0.0], [0.0, 1e-3, 0.0], [0.0, 0.0, 2e-3]],
+        tension_n_per_m: [20.0, 15.0],
+        tangent_n_per_m: [5e3, 4e3],
+    };
+    let b = vec![-2e-3; s.boundary_len()];
+    s.reset_frames(frame, &b).unwrap();
+    s
+}
+
+/// Approach, press 1–2 mm below the boundary, rub ±3 mm at 1 Hz.
+fn input(k: usize) -> SsmInput {
+    let t = k as f64 * 1e-3;
+    let ph = std::f64::consts::TAU * t;
+    let depth = if t < 0.2 {
+        5.0 * (0.2 - t)
+    } else {
+        1.5 + 0.5 * ph.cos()
+    };
+    SsmInput {
+        t_s: t,
+        bone: [0.05 + 3e-3 * ph.sin(), 0.05, 5e-3 - 2e-3 - depth * 1e-3],
+        normal: [0.0, 0.0, -1.0],
+    }
+}
+
+#[test]
+fn ssm_tick_allocates_nothing() {
+    let mut s = ssm();
+    let inputs: Vec<_> = (0..2000).map(input).collect();
+    let ((max_f, slips, frame_ok), n) = allocations_in(|| {
+        let mut max_f: f64 = 0.0;
+        let mut slips = 0usize;
+        for (k, u) in inputs.iter().enumerate() {
+            let o = s.tick(u).unwrap();
+            max_f = max_f.max(o.normal_n);
+            slips += usize::from(o.slipping);
+            assert!(o.normal_n.is_finite());
+            if k == 1000 {
+                // A new LSM frame mid-run allocates nothing either.
+                let frame = Frame {
+                    t_s: u.t_s,
+                    applied_n: [0.0, 0.0, -max_f],
+                    compliance: [[1e-3, 0.0, 0.0], [0.0, 1e-3, 0.0], [0.0, 0.0, 2e-3]],
+                    tension_n_per_m: [25.0, 18.0],
+                    tangent_n_per_m: [5e3, 4e3],
+                };
+                let b = [-2.2e-3; 80];
+                if s.push_frame(frame, &b[..s.boundary_len()]).is_err() {
+                    return (max_f, slips, false);
+                }
+            }
+        }
+        (max_f, slips, true)
+    });
+    assert!(frame_ok, "push_frame rejected the frame");
+    assert_eq!(n, 0, "{n} allocations in 2000 ssm ticks");
+    // The run did press and slip.
+    assert!(max_f > 0.1, "max force {max_f} N");
+    assert!(slips > 10, "{slips} slipping ticks");
+}

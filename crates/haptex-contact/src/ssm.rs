@@ -1,6 +1,27 @@
 //! The small-scale model (SSM): the patch of cloth under one fingertip on the suspended
 //! cloth, stepped at 1 kHz, coupled to the large-scale model (LSM, 25 Hz).
 //!
+//! **Status.** Works: the coupled press (patch + LSM) converges to rest and stays finite
+//! (the first cut diverged: see *Berger tension, implicit*); the tick allocates nothing
+//! and has fixed iteration counts (`tests/ssm_alloc.rs`); bad poses, frames and
+//! parameters are typed errors without panic or state change (`tests/ssm_bad_input.rs`).
+//! Does not work: the 5 % on the suspended press. Measured
+//! (`tests/ssm_press.rs`, denim `kumari2016-denim-a`, 11² LSM on 0.1 m, against a 51²
+//! whole-cloth static solve with the same pad law and paraboloid footprint): force error
+//! −30.1 %, −8.6 %, +2.7 % at 2, 3, 4 mm total indentation (coupled 0.0177, 0.0546,
+//! 0.1193 N). With a 101² reference −25.5 %, −5.8 %, +4.4 %; with the 51² reference
+//! without bending −23.9 %, −4.7 %, +5.0 %; with a 21² LSM −18.2 %, +5.2 %, +17.4 %.
+//! Why it misses (see *What is approximated*): at the shallow press the cloth is slack
+//! (`T ≈ 6 N/m`), the patch's local compliance is ~1.5× the fine cloth's (its boundary
+//! ring drops within ~10 % of the fine cloth's on the same ring): a uniform mean-strain
+//! tension underestimates the tension near the load, the patch has no bending
+//! (`B/(T a²) ≈ 0.7` at the contact radius there, ≈ 6 points of the 2 mm error), and the
+//! 51² reference itself moves by ~5 points to 101². The tension `T⁰` is read from the LSM
+//! cell under the finger, which on a finer LSM already holds part of the dent's stretch
+//! that the Berger term counts again (the 21² LSM is too stiff at 4 mm). Not measured
+//! yet: the SSM tick's p99 (`benches/ssm.rs`), the ripple, passivity and re-centring on
+//! the suspended cloth.
+//!
 //! # The patch
 //! A square of `m × m` nodes, spacing `h ≤ 1 mm`, half-width `R_p` ([`SsmParams`]),
 //! centred at `(c_x, c_y)` in the cloth's rest plane; `R_p` must reach at least twice the
@@ -17,11 +38,31 @@
 //! finger give `T⁰ = T_L(ε)` (the fabric's KES-F loading curve,
 //! [`haptex_fabric::material::Tensile::loading`]) and the tangent `K_t = dT_L/dε`; the
 //! patch's own stretch adds a Berger-type uniform term,
-//! `T = max(T⁰ + K_t ε_loc, T_min)`, `ε_loc = mean over the patch of ½ (∂w_loc/∂x)²`
-//! (for `x`; `y` alike), with `w_loc = F g` the part of the deflection due to the pad
-//! load (below). Shear stiffness does not enter the out-of-plane equation of a
+//! `T_a = max(T⁰_a + K_a ε_a, T_min)`, `ε_a = mean over the patch's cells of
+//! ½ (∂w_loc/∂a)²` (`a = x, y`), with `w_loc = F g` the part of the deflection due to the
+//! pad load (below). Shear stiffness does not enter the out-of-plane equation of a
 //! prestressed membrane; bending is left out (a documented simplification: for the
-//! fabrics shipped, `B/(T R_p²)` is small against 1 at the press tensions).
+//! fabrics shipped, `B/(T R_p²)` is small against 1 at the press tensions; at the contact
+//! radius of a shallow press on the slack cloth it is not, see the status).
+//!
+//! **Berger tension, implicit.** `g` depends on the tensions: scaling both by `λ` scales
+//! `g` by `1/λ` exactly. The sweeps relax `g_n`, the load field at the tensions `T_n` of
+//! the last tick; with `λ = √(T_x T_y / (T_nx T_ny))` (the geometric mean sets the
+//! compliance of an anisotropic membrane under a compact load; the change of the ratio
+//! `T_x/T_y` is left to the next ticks' sweeps) the pad's part of the deflection is
+//! `w_loc = (F/λ) g_n = q g_n`, so with `γ_a = mean ½ (∂g_n/∂a)²`
+//!
+//! `T_a(q) = max(T⁰_a + K_a γ_a q², T_min)`, `λ(q) = √(T_x(q) T_y(q) / (T_nx T_ny))`,
+//! `F(q) = q λ(q)`,
+//!
+//! all explicit in the scaled load `q = F/λ` (for one axis this is the colleague's
+//! `T = T⁰ + K_t ε_n (T_n/T)²` with `ε_n = γ F²`, solved together with the contact
+//! instead of by a nested loop). The first cut's explicit update `T ← T⁰ + K_t ε(F g(T))`
+//! is the fixed-point iteration of this equation; its slope is `−2 K_t ε/T` (ε ∝ 1/T²), so
+//! it oscillates out whenever the Berger term exceeds half the tension — at every press
+//! on the slack cloth (`T⁰` below the 1 N/m floor), where it reached 4.8e33 N/m. After the
+//! solve `g ← g/λ` and `T_n ← T(q)` for the next tick: force and tensions of one tick are
+//! consistent, without a lag.
 //!
 //! **Linearity in the pad force.** With the boundary heights and the tensions given, the
 //! deflection splits exactly into `w = u + F g`: `u` is the membrane's response to the
@@ -62,8 +103,20 @@
 //! `F = P(δ(F))`, `δ(F) = z_u + C_zz F_app − z_a − (C_zz + c_p) F`,
 //! `z_u = Σ p u`, `c_p = −Σ p g > 0` (the patch's compliance under the pad),
 //!
-//! solved by a fixed number of safeguarded Newton steps on the bracket `[0, P(δ(0))]`
-//! (`F − P(δ(F))` is increasing). So at 1 kHz the force sees the whole cloth's compliance
+//! with the Berger tension in the scaled load (`c_p F = c_pn q`, `c_pn = −Σ p g_n`):
+//!
+//! `r(q) = F(q) − P(d₀ − C_zz F(q) − c_pn q) = 0`, `d₀ = z_u + C_zz F_app − z_a`,
+//!
+//! increasing in `q`, its root below `q_hi = min(P(d₀)/λ(0), d₀/c_pn, (P(d₀)/c)^⅓)`
+//! (`F ≤ P(d₀)`; the patch's own deflection cannot exceed the gap; `F(q) ≥ c q³`,
+//! `c = √(K_x γ_x K_y γ_y / (T_nx T_ny))`, for `T⁰ ≥ 0`). It is solved by
+//! [`SsmParams::newton_steps`] safeguarded Newton steps on `[0, q_hi]`, warm-started from
+//! the last force, with `r' = F' + P'(δ) (C_zz F' + c_pn)`, `F' = λ + q λ'`,
+//! `λ' = λ Σ_a K_a γ_a q / T_a` (axes above the floor); the bracket test is inclusive (a
+//! converged step lands on its end and must not bisect away). `P(d₀)` is capped at
+//! `100 ×` [`SsmParams::max_force_n`] (a documented clamp: the exponential pad law
+//! overflows for an apex far below the cloth). The last residual is
+//! [`SsmOutput::contact_residual_n`]. So at 1 kHz the force sees the whole cloth's compliance
 //! `C_zz + c_p`, not only the patch's. At the static fixed point `F = F̄_app` and the
 //! correction vanishes: the static answer does not depend on `K_r`, only the 1 kHz
 //! response between LSM steps does.
@@ -81,7 +134,13 @@
 //!
 //! # What is approximated
 //! - The patch is a linear membrane in the heights only, with uniform tensions (from one
-//!   LSM cell, plus the Berger term); the true tension grows towards the load.
+//!   LSM cell, plus the Berger term of the mean strain over the patch); the true tension
+//!   grows towards the load. This is the main cause of the shallow-press error on the
+//!   slack cloth (status): the patch is too compliant under the pad.
+//! - `T⁰` is read from the LSM cell under the finger: on an LSM finer than the patch that
+//!   strain already holds part of the dent, and the Berger term counts it again.
+//! - The Berger scaling `λ` is exact for a uniform scaling of both tensions; a change of
+//!   their ratio is taken up by the sweeps over the next ticks.
 //! - No bending, no through-thickness compression, no in-plane motion in the patch; the
 //!   LSM's in-plane motion is ignored when reading the boundary (rest coordinates).
 //! - The boundary moves rigidly by `C_zz (F_app − F)` between LSM steps (the mean of the

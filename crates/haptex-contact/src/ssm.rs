@@ -18,9 +18,12 @@
 //! (`B/(T a²) ≈ 0.7` at the contact radius there, ≈ 6 points of the 2 mm error), and the
 //! 51² reference itself moves by ~5 points to 101². The tension `T⁰` is read from the LSM
 //! cell under the finger, which on a finer LSM already holds part of the dent's stretch
-//! that the Berger term counts again (the 21² LSM is too stiff at 4 mm). Not measured
-//! yet: the SSM tick's p99 (`benches/ssm.rs`), the ripple, passivity and re-centring on
-//! the suspended cloth.
+//! that the Berger term counts again (the 21² LSM is too stiff at 4 mm). At 2 mm the
+//! coupled force still creeps by ~1 % over 0.5 s after 3 s (the slack LSM settling).
+//! Speed (`benches/ssm.rs`, one fingertip, 21² patch × 12 sweeps × 2 fields, patch +
+//! contact + friction): median 22.7 µs, p99 38–72 µs over four runs on the shared
+//! development machine: the 50 µs p99 is not reliably met. Not measured yet: the 25 Hz
+//! ripple, passivity and re-centring on the suspended cloth.
 //!
 //! # The patch
 //! A square of `m × m` nodes, spacing `h ≤ 1 mm`, half-width `R_p` ([`SsmParams`]),
@@ -645,16 +648,17 @@ impl Ssm {
     fn sweep(&mut self, t: [f64; 2]) {
         let m = self.m;
         let om = self.p.omega;
-        let d = 2.0 * (t[0] + t[1]);
+        // ω/d once: a multiply per node instead of a division.
+        let od = om / (2.0 * (t[0] + t[1]));
         for j in 1..m - 1 {
             for i in 1..m - 1 {
                 let k = j * m + i;
                 let u = &mut self.u;
                 let gs = t[0] * (u[k + 1] + u[k - 1]) + t[1] * (u[k + m] + u[k - m]);
-                u[k] += om * (gs / d - u[k]);
+                u[k] += od * gs - om * u[k];
                 let g = &mut self.g;
                 let gs = t[0] * (g[k + 1] + g[k - 1]) + t[1] * (g[k + m] + g[k - m]) - self.w[k];
-                g[k] += om * (gs / d - g[k]);
+                g[k] += od * gs - om * g[k];
             }
         }
     }

@@ -1,7 +1,9 @@
 //! Press on the suspended cloth (issue 12): the coupled SSM + coarse LSM at rest against
 //! an independent static solve of a fine whole-cloth LSM with the same fingertip (the
 //! pad's force as nodal forces over its paraboloid footprint, the pad's own indentation
-//! added from its law). And the 25 Hz ripple of a steady press.
+//! added from its law). Diagnosis knobs (environment): `SSM_LSM_N` (coupled LSM grid,
+//! default 11), `SSM_FINE_N` (reference grid, default 51), `SSM_REF_NO_BENDING`,
+//! `SSM_DEBUG=k` (print every k-th tick's output).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod common;
@@ -113,6 +115,38 @@ fn reference_indentation(rest: &Cloth, warm: &mut Cloth, pad: &Pad, f: f64) -> f
     (z0 - z(warm)) + pad.indentation(f)
 }
 
+/// Mean height of the patch's boundary ring, m.
+fn coupled_ring(c: &Coupling) -> f64 {
+    let s = c.ssm();
+    let m = s.side_nodes();
+    let mut h = vec![0.0; m * m];
+    s.heights(&mut h);
+    let ring: Vec<f64> = (0..m * m)
+        .filter(|&k| k % m == 0 || k / m == 0 || k % m == m - 1 || k / m == m - 1)
+        .map(|k| h[k])
+        .collect();
+    ring.iter().sum::<f64>() / ring.len() as f64
+}
+
+/// Mean height of the fine cloth on the same ring (max-norm radius R_p = 10 mm about C).
+fn fine_ring(c: &Cloth) -> f64 {
+    let n = c.grid();
+    let dx = SIDE / (n - 1) as f64;
+    let r = (0.01 / dx).round() as i64;
+    let (ci, cj) = ((C[0] / dx).round() as i64, (C[1] / dx).round() as i64);
+    let mut sum = 0.0;
+    let mut k = 0usize;
+    for j in cj - r..=cj + r {
+        for i in ci - r..=ci + r {
+            if (i - ci).abs() == r || (j - cj).abs() == r {
+                sum += c.positions()[(j * n as i64 + i) as usize][2];
+                k += 1;
+            }
+        }
+    }
+    sum / k as f64
+}
+
 /// The reference force at total indentation `depth`: secant iterations on
 /// `δ_ref(F) = depth` from `f0`, to 0.1 % of the depth (at most 5 solves). Returns the
 /// force and the relative indentation residual.
@@ -151,11 +185,29 @@ fn press_on_suspended_cloth_against_fine_static_solve() {
     t += 1e-3;
     assert_eq!(o.normal_n, 0.0, "finger above the cloth touches it");
     let z0 = o.cloth_z_m;
+    let ring0 = coupled_ring(&c);
     let t_fine = std::time::Instant::now();
-    let mut fine = Cloth::new(&mat, 51, SIDE, Clamp::FourEdges, params()).unwrap();
+    // SSM_FINE_N: a finer reference for a diagnosis run (the default 51 keeps the test
+    // under 20 s).
+    let fine_n: usize = std::env::var("SSM_FINE_N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(51);
+    // SSM_REF_NO_BENDING: the reference without bending rigidity (diagnosis: the patch
+    // has none).
+    let mut ref_mat = mat;
+    if std::env::var("SSM_REF_NO_BENDING").is_ok() {
+        ref_mat.bending_warp.b = 0.0;
+        ref_mat.bending_weft.b = 0.0;
+        ref_mat.bending_warp.h = 0.0;
+        ref_mat.bending_weft.h = 0.0;
+        ref_mat.bending_warp.k_h = 0.0;
+        ref_mat.bending_weft.k_h = 0.0;
+    }
+    let mut fine = Cloth::new(&ref_mat, fine_n, SIDE, Clamp::FourEdges, params()).unwrap();
     fine.solve_static(1e-12, 200_000).unwrap();
     let mut warm = fine.clone();
-    eprintln!("fine 51x51 rest solve {:?}", t_fine.elapsed());
+    eprintln!("fine {fine_n}x{fine_n} rest solve {:?}", t_fine.elapsed());
     let mut last = 0.0;
     let mut worst: f64 = 0.0;
     for &depth in &[2e-3, 3e-3, 4e-3] {
@@ -178,6 +230,13 @@ fn press_on_suspended_cloth_against_fine_static_solve() {
         let (f_ref, res) = reference_force(&fine, &mut warm, &pad, fc, depth);
         assert!(res.abs() < 1e-2, "reference secant did not converge: {res}");
         let err = (fc - f_ref) / f_ref;
+        // Where the compliance sits: the drop of the patch's boundary ring (the LSM's
+        // part) against the fine cloth's drop on the same ring.
+        eprintln!(
+            "  ring at R_p: coupled drop {:.3} mm, fine drop {:.3} mm",
+            (ring0 - coupled_ring(&c)) * 1e3,
+            (fine_ring(&fine) - fine_ring(&warm)) * 1e3
+        );
         worst = worst.max(err.abs());
         eprintln!(
             "depth {:.1} mm: coupled F {fc:.5} N (drift {drift:.1e} N over 0.5 s) [{t_coupled:.2?}], reference F {f_ref:.5} N (δ residual {:+.1e}) [{:.2?}], error {:+.2} %",

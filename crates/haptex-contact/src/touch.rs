@@ -3,12 +3,12 @@
 //!
 //! The fingertips are driven by position (no device): each finger's phalanx follows a
 //! trajectory computed from the gesture's profile at every tick `t_k = k·Δt`, its pad
-//! facing straight down (`n = [0, 0, −1]`), and its own [`Fingertip`] gives the force.
+//! facing straight down (`n = [0, 0, −1]`), and its own [`Fingertip`](crate::Fingertip) gives the force.
 //!
 //! **Where.** [`Surface::Stand`]: the cloth lying on the rigid stand (the only place
 //! built so far; the suspended cloth needs the SSM patch and is refused as "not yet").
 //!
-//! **Fingers.** Index and thumb, each with its own [`Fingertip`], both over the stand at
+//! **Fingers.** Index and thumb, each with its own [`Fingertip`](crate::Fingertip), both over the stand at
 //! different positions (defaults: index at the origin, thumb 60 mm along +y). In press
 //! and rub the thumb is **idle**: it is held at the approach height above the cloth and
 //! ticked like the index (its force is zero); pinch and stretch will use it.

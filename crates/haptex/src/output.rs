@@ -5,11 +5,49 @@
 //! into it, and calls [`Staged::commit`] when everything succeeded; dropping it without
 //! a commit (an error, a panic) removes what was staged. Single files go through
 //! [`write_atomic`]: a uniquely named temporary in the same directory, created
-//! exclusively, then renamed over the target.
+//! exclusively, then renamed over the target. Both register what they created until it
+//! is moved into place, so an interrupt (SIGINT, SIGTERM: [`remove_staged_on_interrupt`])
+//! removes it too before the process exits.
 
 use anyhow::{Context, Result, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Staging directories and temporary files not yet moved into place.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the lock was held leaves the list as it was: still usable.
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn register(p: &Path) {
+    live().push(p.to_path_buf());
+}
+
+fn unregister(p: &Path) {
+    live().retain(|q| q != p);
+}
+
+/// On SIGINT or SIGTERM, removes every staged directory and temporary file still live,
+/// says so on stderr, and exits with 130: an interrupted command leaves nothing behind.
+pub fn remove_staged_on_interrupt() -> Result<()> {
+    ctrlc::set_handler(|| {
+        let paths: Vec<PathBuf> = live().drain(..).collect();
+        for p in &paths {
+            if p.is_dir() {
+                let _ = std::fs::remove_dir_all(p);
+            } else {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+        eprintln!("interrupted: nothing was written");
+        std::process::exit(130);
+    })
+    .context("installing the interrupt handler")
+}
 
 /// Write to stdout; a closed pipe (`haptex design | head`) ends the output quietly.
 pub fn emit(text: &str) -> Result<()> {
@@ -105,6 +143,7 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
         name.to_string_lossy(),
         unique_suffix()
     ));
+    register(&tmp);
     let result = (|| -> Result<()> {
         let mut f = std::fs::OpenOptions::new()
             .write(true)
@@ -120,6 +159,7 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    unregister(&tmp);
     result
 }
 
@@ -146,6 +186,7 @@ impl Staged {
         ));
         std::fs::create_dir(&stage)
             .with_context(|| format!("creating a staging directory beside {}", target.display()))?;
+        register(&stage);
         Ok(Staged {
             target: target.to_path_buf(),
             stage,
@@ -192,6 +233,7 @@ impl Staged {
         }
         self.committed = true;
         let _ = std::fs::remove_dir_all(&self.stage);
+        unregister(&self.stage);
         Ok(())
     }
 }
@@ -200,6 +242,7 @@ impl Drop for Staged {
     fn drop(&mut self) {
         if !self.committed {
             let _ = std::fs::remove_dir_all(&self.stage);
+            unregister(&self.stage);
         }
     }
 }

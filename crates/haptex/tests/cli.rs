@@ -602,3 +602,58 @@ fn fabric_import_estimates_only_when_asked() {
     );
     assert!(String::from_utf8_lossy(&show.stdout).contains("Estimated"));
 }
+
+/// SIGINT while `fieldtest --out` writes its files: the staged directory is removed, the
+/// target never appears, and the command exits with 130.
+#[test]
+fn an_interrupted_run_leaves_nothing_behind() {
+    let dir = tmpdir("interrupt");
+    let target = dir.join("ft");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_haptex"))
+        .args([
+            "fieldtest",
+            "--cycles",
+            "12",
+            "--out",
+            target.to_str().expect("utf8"),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn haptex");
+    // Wait (bounded) until the staging directory exists, i.e. the files are being written.
+    let staging = || {
+        std::fs::read_dir(&*dir)
+            .expect("scratch dir")
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().contains(".staging"))
+    };
+    let start = std::time::Instant::now();
+    while !staging() {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "no staging directory within 60 s"
+        );
+        if child.try_wait().expect("poll").is_some() {
+            panic!("fieldtest finished before it could be interrupted; give it more work");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("run kill");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let left: Vec<_> = std::fs::read_dir(&*dir)
+        .expect("scratch dir")
+        .flatten()
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

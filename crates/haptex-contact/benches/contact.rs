@@ -56,13 +56,14 @@ fn percentiles() {
             ft.clear_events();
         }
     }
-    ns.sort_by(f64::total_cmp);
-    let q = |p: f64| ns[((ns.len() - 1) as f64 * p).round() as usize] / 1e3;
+    let Some([med, p99, max]) = haptex_testkit::median_p99_max(&mut ns) else {
+        return;
+    };
     println!(
         "fingertip tick over {n} ticks: median {:.3} µs, p99 {:.3} µs, max {:.3} µs",
-        q(0.5),
-        q(0.99),
-        q(1.0)
+        med / 1e3,
+        p99 / 1e3,
+        max / 1e3
     );
 }
 

@@ -72,14 +72,10 @@ fn percentiles() {
         us.push(t0.elapsed().as_secs_f64() * 1e6);
         black_box(o);
     }
-    us.sort_by(f64::total_cmp);
-    let q = |p: f64| us[((us.len() - 1) as f64 * p) as usize];
-    println!(
-        "ssm tick over {n} ticks: median {:.2} µs, p99 {:.2} µs, max {:.2} µs",
-        q(0.5),
-        q(0.99),
-        q(1.0)
-    );
+    let Some([med, p99, max]) = haptex_testkit::median_p99_max(&mut us) else {
+        return;
+    };
+    println!("ssm tick over {n} ticks: median {med:.2} µs, p99 {p99:.2} µs, max {max:.2} µs");
 }
 
 criterion_group!(benches, bench);

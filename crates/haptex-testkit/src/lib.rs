@@ -137,3 +137,14 @@ pub fn closed_loop_step(
     dev.write(u).expect("write");
     dev.advance(|_| v_mps);
 }
+
+/// The median, p99 and largest of timing samples (any unit), as benches report them
+/// beside criterion's mean: nearest rank on the sorted samples, `None` when empty.
+pub fn median_p99_max(samples: &mut [f64]) -> Option<[f64; 3]> {
+    if samples.is_empty() {
+        return None;
+    }
+    samples.sort_by(f64::total_cmp);
+    let at = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
+    Some([at(0.5), at(0.99), at(1.0)])
+}
